@@ -1,0 +1,23 @@
+"""What every predictor in the package shares: ``rmse`` and ``score`` built on ``predict``."""
+
+import numpy as np
+
+from .metrics import rmse
+
+__all__ = ['PredictorMixin']
+
+
+class PredictorMixin:
+    """Mixin for estimators with ``predict(I0, actions) -> I1'``."""
+
+    def rmse(self, I0, I1, actions):
+        """Test RMSE of eq. (4) on the triplets ``(I0, I1, actions)``."""
+        return rmse(self.predict(I0, actions), np.asarray(I1, dtype=np.float64))
+
+    def score(self, I0, I1, actions):
+        """Coefficient of determination R^2 over all pixels (higher is better)."""
+        I1 = np.asarray(I1, dtype=np.float64)
+        pred = self.predict(I0, actions)
+        ss_res = np.sum((I1 - pred) ** 2)
+        ss_tot = np.sum((I1 - I1.mean(axis=0)) ** 2)
+        return float(1.0 - ss_res / ss_tot) if ss_tot > 0 else float('nan')

@@ -1,0 +1,93 @@
+"""A set of sensorimotor triplets ``(i0, i1, q)``: the data every model trains on."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .persistence import load_npz, save_npz_atomic
+from .validation import check_triplets
+
+__all__ = ['Triplets']
+
+_KIND = 'snet_ros.Triplets'
+_VERSION = 1
+
+
+@dataclass
+class Triplets:
+    """Images before and after a move, and the move's id.
+
+    Attributes
+    ----------
+    I0, I1 : ndarray of shape (n, Ns)
+        Retina images (row-major ``retina_shape``) before and after the move, in [0, 1].
+    actions : ndarray of int64 of shape (n,)
+        Action ids in ``[0, n_actions)``.
+    retina_shape : tuple of int
+        ``(height, width)`` with ``height * width == Ns``.
+    n_actions : int
+        The size of the action space (ids may be unused in this set).
+    motion : ndarray of shape (n, k), optional
+        The continuous move behind each id (e.g. ``(dx, dy)`` or ``(dx, dy, dz, dyaw)``).
+    stamps_ns : ndarray of int64 of shape (n,), optional
+        Time of ``i1`` in integer nanoseconds.
+    """
+
+    I0: np.ndarray
+    I1: np.ndarray
+    actions: np.ndarray
+    retina_shape: tuple
+    n_actions: int
+    motion: np.ndarray = None
+    stamps_ns: np.ndarray = None
+
+    def __post_init__(self):
+        self.retina_shape = tuple(int(v) for v in self.retina_shape)
+        self.n_actions = int(self.n_actions)
+        self.I0, self.I1, self.actions = check_triplets(
+            self.I0, self.I1, self.actions, 'Triplets',
+            n_pixels=self.retina_shape[0] * self.retina_shape[1], n_actions=self.n_actions)
+        n = len(self.actions)
+        if self.motion is not None:
+            self.motion = np.asarray(self.motion, dtype=np.float64)
+            if self.motion.ndim != 2 or self.motion.shape[0] != n:
+                msg = f'Triplets (motion): expected shape ({n}, k), got {self.motion.shape}'
+                raise ValueError(msg)
+        if self.stamps_ns is not None:
+            self.stamps_ns = np.asarray(self.stamps_ns, dtype=np.int64)
+            if self.stamps_ns.shape != (n,):
+                msg = f'Triplets (stamps_ns): expected shape ({n},), got {self.stamps_ns.shape}'
+                raise ValueError(msg)
+
+    def __len__(self):
+        return len(self.actions)
+
+    def subset(self, index):
+        """Return the triplets at ``index`` (an int array or boolean mask)."""
+        return Triplets(self.I0[index], self.I1[index], self.actions[index], self.retina_shape,
+                        self.n_actions,
+                        None if self.motion is None else self.motion[index],
+                        None if self.stamps_ns is None else self.stamps_ns[index])
+
+    def as_fit_args(self):
+        """``(I0, I1, actions)``, ready for ``estimator.fit(*t.as_fit_args())``."""
+        return self.I0, self.I1, self.actions
+
+    def save(self, path, extra=None):
+        """Write to ``path`` (npz, atomic, no pickle)."""
+        arrays = {'I0': self.I0.astype(np.float32), 'I1': self.I1.astype(np.float32),
+                  'actions': self.actions}
+        if self.motion is not None:
+            arrays['motion'] = self.motion
+        if self.stamps_ns is not None:
+            arrays['stamps_ns'] = self.stamps_ns
+        config = {'retina_shape': list(self.retina_shape), 'n_actions': self.n_actions}
+        save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=config, extra=extra)
+
+    @classmethod
+    def load(cls, path):
+        """Read a file written by :meth:`save`."""
+        arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
+        cfg = meta['config']
+        return cls(arrays['I0'], arrays['I1'], arrays['actions'], tuple(cfg['retina_shape']),
+                   cfg['n_actions'], arrays.get('motion'), arrays.get('stamps_ns'))
