@@ -1,0 +1,34 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>snet_ros</name>
+  <version>0.1.0</version>
+  <description>
+    Sensorimotor Network (SNet): learns to predict the next camera image from the current one
+    and the robot's movement, as ROS 2 Jazzy nodes (sim, collector, learner) plus a replay tool.
+  </description>
+  <maintainer email="snet-ros@example.com">snet_ros team</maintainer>
+  <license>Apache-2.0</license>
+
+  <!-- One exec_depend per runtime import. -->
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosbags and pymavlink have no rosdep keys in every distro: they come from pip
+       (install_requires in setup.py; scripts/setup.sh installs them). -->
+  <exec_depend>rosbags</exec_depend>
+  <exec_depend>pymavlink</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
