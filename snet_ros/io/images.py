@@ -1,0 +1,223 @@
+"""Camera messages to grayscale arrays, and grayscale frames to retina vectors.
+
+The functions read the standard fields of ``sensor_msgs/msg/Image`` (``height``, ``width``,
+``encoding``, ``is_bigendian``, ``step``, ``data``) and ``sensor_msgs/msg/CompressedImage``
+(``format``, ``data``) from any object that has them: rclpy messages, rosbags-deserialised
+messages or a ``types.SimpleNamespace``. Nothing here imports ROS.
+"""
+
+import array
+
+import cv2
+import numpy as np
+
+from .errors import ImageFormatError
+
+__all__ = ['ENCODINGS', 'image_msg_to_gray', 'compressed_msg_to_gray', 'to_gray', 'to_retina',
+           'gray_to_image_fields']
+
+# encoding -> (numpy base type, channels, channel order for colour or None)
+ENCODINGS = {
+    'mono8': ('u1', 1, None),
+    '8UC1': ('u1', 1, None),
+    'mono16': ('u2', 1, None),
+    '16UC1': ('u2', 1, None),
+    '32FC1': ('f4', 1, None),
+    'rgb8': ('u1', 3, 'rgb'),
+    'bgr8': ('u1', 3, 'bgr'),
+    'rgba8': ('u1', 4, 'rgb'),
+    'bgra8': ('u1', 4, 'bgr'),
+}
+
+_TO_GRAY_CODE = {
+    ('rgb', 3): cv2.COLOR_RGB2GRAY, ('bgr', 3): cv2.COLOR_BGR2GRAY,
+    ('rgb', 4): cv2.COLOR_RGBA2GRAY, ('bgr', 4): cv2.COLOR_BGRA2GRAY,
+}
+
+_INTERPOLATIONS = {'area': cv2.INTER_AREA, 'bilinear': cv2.INTER_LINEAR}
+
+
+def _as_bytes_array(data):
+    """View ``data`` as a flat uint8 array, copying only when it is a Python list."""
+    if isinstance(data, np.ndarray):
+        if data.dtype != np.uint8:
+            data = np.ascontiguousarray(data).view(np.uint8)
+        return data.reshape(-1)
+    if isinstance(data, (bytes, bytearray, memoryview, array.array)):
+        # array.array('B') is what rclpy gives for uint8[]; frombuffer shares its memory
+        return np.frombuffer(data, dtype=np.uint8)
+    return np.asarray(data, dtype=np.uint8).reshape(-1)
+
+
+def image_msg_to_gray(msg):
+    """Convert a ``sensor_msgs/Image``-like message to a grayscale float image.
+
+    Parameters
+    ----------
+    msg : object
+        With ``height``, ``width``, ``encoding``, ``step``, ``data`` and ``is_bigendian``
+        (missing ``is_bigendian`` means little-endian). ``data`` may be ``bytes``,
+        ``bytearray``, ``array.array('B')`` (rclpy), a list of ints or a numpy array.
+        Supported encodings are the keys of :data:`ENCODINGS`.
+
+    Returns
+    -------
+    gray : ndarray of float32 of shape (height, width)
+        Intensities in [0, 1]. 8-bit values are divided by 255 and 16-bit ones by 65535.
+        Colour is weighted like OpenCV's ``cvtColor`` (ITU-R BT.601:
+        ``0.299 R + 0.587 G + 0.114 B``); alpha is ignored.
+        ``32FC1`` values are clipped to [0, 1] and NaN becomes 0. They are clipped, not
+        normalised per frame, because a per-frame min/max stretch would change the intensity
+        of the same scene from one frame to the next, and the model predicts ``i1`` from
+        ``i0`` on one fixed intensity scale.
+
+    Raises
+    ------
+    ImageFormatError
+        If the encoding is unsupported, ``step < width * bytes_per_pixel``, or
+        ``len(data) != step * height``. The message names the encoding and the size.
+    """
+    encoding = str(msg.encoding)
+    height, width, step = int(msg.height), int(msg.width), int(msg.step)
+    if encoding not in ENCODINGS:
+        msg_ = (f'image_msg_to_gray: unsupported encoding {encoding!r} ({width}x{height}); '
+                f'supported: {", ".join(ENCODINGS)}')
+        raise ImageFormatError(msg_)
+    base, channels, order = ENCODINGS[encoding]
+    itemsize = int(base[1])
+    bpp = itemsize * channels
+    if height <= 0 or width <= 0:
+        msg_ = f'image_msg_to_gray: {encoding} image has an empty size {width}x{height}'
+        raise ImageFormatError(msg_)
+    if step < width * bpp:
+        msg_ = (f'image_msg_to_gray: {encoding} image {width}x{height} has step {step} < '
+                f'width * {bpp} bytes per pixel = {width * bpp}')
+        raise ImageFormatError(msg_)
+    buf = _as_bytes_array(msg.data)
+    if buf.size != step * height:
+        msg_ = (f'image_msg_to_gray: {encoding} image {width}x{height} (step {step}) needs '
+                f'{step * height} bytes of data, got {buf.size}')
+        raise ImageFormatError(msg_)
+    endian = '>' if getattr(msg, 'is_bigendian', 0) else '<'
+    dtype = np.dtype(base if itemsize == 1 else endian + base)
+    # a strided view over the buffer: row padding (step) is skipped without a copy
+    pix = np.ndarray((height, width, channels), dtype=dtype, buffer=buf,
+                     strides=(step, bpp, itemsize))
+    if channels == 1:
+        pix = pix[:, :, 0]
+        if base == 'u1':
+            return pix.astype(np.float32) * np.float32(1.0 / 255.0)
+        if base == 'u2':
+            return pix.astype(np.float32) * np.float32(1.0 / 65535.0)
+        gray = pix.astype(np.float32)  # native byte order, a copy
+        np.nan_to_num(gray, copy=False, nan=0.0)
+        return np.clip(gray, 0.0, 1.0, out=gray)
+    # cvtColor wants a contiguous array; the copy is of the 8-bit data only
+    gray8 = cv2.cvtColor(np.ascontiguousarray(pix), _TO_GRAY_CODE[(order, channels)])
+    return gray8.astype(np.float32) * np.float32(1.0 / 255.0)
+
+
+def compressed_msg_to_gray(msg):
+    """Decode a ``sensor_msgs/CompressedImage``-like message to a grayscale float image.
+
+    Parameters
+    ----------
+    msg : object
+        With ``format`` (e.g. ``'jpeg'``, ``'png'``, ``'bgr8; jpeg compressed bgr8'``) and
+        ``data`` (the compressed bytes). ``compressedDepth`` payloads are not supported.
+
+    Returns
+    -------
+    gray : ndarray of float32 of shape (height, width)
+        Intensities in [0, 1]; 16-bit PNGs are divided by 65535.
+
+    Raises
+    ------
+    ImageFormatError
+        If OpenCV cannot decode the data; the message names the format and the byte count.
+    """
+    fmt = str(msg.format)
+    if 'compresseddepth' in fmt.lower():
+        msg_ = f'compressed_msg_to_gray: format {fmt!r} (compressedDepth) is not supported'
+        raise ImageFormatError(msg_)
+    buf = _as_bytes_array(msg.data)
+    gray = None
+    if buf.size:
+        gray = cv2.imdecode(buf, cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH)
+    if gray is None:
+        msg_ = f'compressed_msg_to_gray: cannot decode {buf.size} bytes of format {fmt!r}'
+        raise ImageFormatError(msg_)
+    scale = 1.0 / 65535.0 if gray.dtype == np.uint16 else 1.0 / 255.0
+    return gray.astype(np.float32) * np.float32(scale)
+
+
+def to_gray(msg):
+    """Convert an ``Image`` or ``CompressedImage``-like message (has ``format``) to gray.
+
+    See :func:`image_msg_to_gray` and :func:`compressed_msg_to_gray`.
+    """
+    if hasattr(msg, 'format') and not hasattr(msg, 'encoding'):
+        return compressed_msg_to_gray(msg)
+    return image_msg_to_gray(msg)
+
+
+def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
+    """Resize a grayscale frame to the retina and flatten it row-major.
+
+    Parameters
+    ----------
+    gray : ndarray of shape (height, width)
+        Intensities in [0, 1].
+    retina_shape : tuple of int, default=(15, 15)
+        ``(rows, cols)`` of the retina.
+    interpolation : {'area', 'bilinear'}, default='area'
+        ``'area'`` (``cv2.INTER_AREA``): each retina pixel is the mean of the source pixels
+        its footprint covers, weighted by overlap. The paper says "bilinear subsampling", but
+        a plain bilinear resize (``'bilinear'``, ``cv2.INTER_LINEAR``) of an HD frame to 15x15
+        reads only the 4 pixels around each sample point, so it aliases badly and is noisy
+        from frame to frame. Area averaging is the anti-aliased equivalent and is the
+        default; for upscaling or mild reductions both agree closely.
+
+    Returns
+    -------
+    retina : ndarray of float64 of shape (rows * cols,)
+    """
+    if interpolation not in _INTERPOLATIONS:
+        msg = (f"to_retina (interpolation): expected 'area' or 'bilinear', "
+               f'got {interpolation!r}')
+        raise ValueError(msg)
+    arr = np.asarray(gray)
+    if arr.ndim != 2 or arr.size == 0:
+        msg = f'to_retina (gray): expected a non-empty 2-D image, got shape {arr.shape}'
+        raise ValueError(msg)
+    rows, cols = (int(v) for v in retina_shape)
+    if arr.dtype not in (np.float32, np.float64):
+        arr = arr.astype(np.float32)
+    small = cv2.resize(arr, (cols, rows), interpolation=_INTERPOLATIONS[interpolation])
+    return small.astype(np.float64).reshape(-1)
+
+
+def gray_to_image_fields(gray01):
+    """Return the fields of a ``mono8`` ``sensor_msgs/Image`` holding ``gray01``.
+
+    Parameters
+    ----------
+    gray01 : array-like of shape (height, width)
+        Intensities in [0, 1]; values outside are clipped, NaN becomes 0.
+
+    Returns
+    -------
+    fields : dict
+        ``height``, ``width``, ``encoding='mono8'``, ``is_bigendian=0``, ``step=width`` and
+        ``data`` (``bytes``, which rclpy's ``uint8[]`` setter accepts quickly), e.g.
+        ``Image(header=header, **gray_to_image_fields(g))``.
+    """
+    arr = np.asarray(gray01, dtype=np.float64)
+    if arr.ndim != 2:
+        msg = f'gray_to_image_fields (gray01): expected a 2-D image, got shape {arr.shape}'
+        raise ValueError(msg)
+    arr = np.nan_to_num(arr, nan=0.0)
+    u8 = np.rint(np.clip(arr, 0.0, 1.0) * 255.0).astype(np.uint8)
+    height, width = u8.shape
+    return {'height': height, 'width': width, 'encoding': 'mono8', 'is_bigendian': 0,
+            'step': width, 'data': u8.tobytes()}
