@@ -1,0 +1,240 @@
+"""Environment images for the simulated protocols (paper section IV-A and IV-F).
+
+Built-in images are square float64 arrays in [0, 1], generated from a
+``numpy.random.Generator`` so that one seed always gives the same image:
+
+* ``'texture'``: a natural-looking soil/gravel texture: shaded Voronoi "stones" of ~11 px
+  with dark gaps, plus 1/f^2 spectral noise (~128 to 6 px) and fine grain, contrast
+  normalised.
+* ``'vstripes'``: smooth (sinusoidal) vertical stripes, period 7 px, random phase.
+* ``'dstripes'``: the same stripes at 45 degrees (period 7 px across the stripes).
+* ``'dots'``: bright antialiased dots of radius 2-4 px on a dark background.
+
+The paper's natural environment is "a textured picture of dry soil"; any image file can be
+used instead through :func:`load_environment` (e.g. a gravel photograph).
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+from ..core.validation import check_random_state
+
+__all__ = ['ENVIRONMENT_NAMES', 'make_environment', 'load_environment', 'get_environment']
+
+ENVIRONMENT_NAMES = ('texture', 'vstripes', 'dstripes', 'dots')
+
+_MIN_SIZE = 32
+_STRIPE_PERIOD = 7.0
+
+
+def _normalise(img, clip_sigma=2.5):
+    """Z-score, clip at ``clip_sigma`` standard deviations and map to [0, 1]."""
+    img = (img - img.mean()) / (img.std() + 1e-12)
+    img = np.clip(img, -clip_sigma, clip_sigma)
+    return (img + clip_sigma) / (2 * clip_sigma)
+
+
+def _spectral_noise(size, rng, beta, f_min, f_max):
+    """Gaussian noise whose power spectrum goes as 1/f^beta within [f_min, f_max] cycles/px."""
+    fy = np.fft.fftfreq(size)[:, None]
+    fx = np.fft.rfftfreq(size)[None, :]
+    f = np.hypot(fx, fy)
+    amp = np.zeros_like(f)
+    band = (f >= f_min) & (f <= f_max)
+    amp[band] = f[band] ** (-beta / 2)
+    # Soft roll-off at the band's ends avoids ringing.
+    amp *= np.exp(-(f / f_max) ** 4)
+    spec = (rng.standard_normal(f.shape) + 1j * rng.standard_normal(f.shape)) * amp
+    img = np.fft.irfft2(spec, s=(size, size))
+    return (img - img.mean()) / (img.std() + 1e-12)
+
+
+def _stamp_disks(img, centres, radii, values, mode):
+    """Draw antialiased disks (vectorised over disks, looping over the small stamp window)."""
+    size = img.shape[0]
+    r_max = int(np.ceil(radii.max())) + 1
+    base = np.floor(centres).astype(np.intp)
+    for dy in range(-r_max, r_max + 1):
+        for dx in range(-r_max, r_max + 1):
+            px = base[:, 0] + dx
+            py = base[:, 1] + dy
+            d = np.hypot(px - centres[:, 0], py - centres[:, 1])
+            cover = np.clip(radii + 0.5 - d, 0.0, 1.0)
+            keep = (cover > 0) & (px >= 0) & (px < size) & (py >= 0) & (py < size)
+            if mode == 'max':
+                np.maximum.at(img, (py[keep], px[keep]), cover[keep] * values[keep])
+            else:
+                np.add.at(img, (py[keep], px[keep]), cover[keep] * values[keep])
+    return img
+
+
+def _worley(size, rng, cell, warp=2.0):
+    """Jittered-grid Voronoi: nearest-seed index, F1, F2 and the offset to the nearest seed.
+
+    The pixel grid is displaced by smooth noise of ``warp`` px so that cell edges wobble.
+    """
+    n_cells = int(np.ceil((size + 8 * warp) / cell)) + 2
+    seeds = (np.mgrid[0:n_cells, 0:n_cells].transpose(1, 2, 0)[..., ::-1] - 1
+             + rng.uniform(0.1, 0.9, (n_cells, n_cells, 2))) * cell
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    x = x + 4 * warp + warp * _spectral_noise(size, rng, 2.0, 1 / 32, 1 / 6)
+    y = y + 4 * warp + warp * _spectral_noise(size, rng, 2.0, 1 / 32, 1 / 6)
+    x = np.clip(x, 0, (n_cells - 2) * cell - 1e-6)
+    y = np.clip(y, 0, (n_cells - 2) * cell - 1e-6)
+    gx = (x // cell).astype(np.intp) + 1
+    gy = (y // cell).astype(np.intp) + 1
+    best = np.full((2, size, size), np.inf)
+    best_id = np.zeros((size, size), dtype=np.intp)
+    best_off = np.zeros((2, size, size))
+    for oy in (-1, 0, 1):
+        for ox in (-1, 0, 1):
+            cy, cx = gy + oy, gx + ox
+            sx, sy = seeds[cy, cx, 0], seeds[cy, cx, 1]
+            d = np.hypot(x - sx, y - sy)
+            closer = d < best[0]
+            best[1] = np.where(closer, best[0], np.minimum(best[1], d))
+            best[0] = np.where(closer, d, best[0])
+            best_id = np.where(closer, cy * n_cells + cx, best_id)
+            best_off[0] = np.where(closer, x - sx, best_off[0])
+            best_off[1] = np.where(closer, y - sy, best_off[1])
+    return best_id, best[0], best[1], best_off, n_cells * n_cells
+
+
+def _texture(size, rng):
+    # Stones: Voronoi cells of ~11 px with their own brightness, a light from the top left,
+    # and dark gaps at the cell borders (F2 - F1 small), like dry gravelly soil.
+    cell = 11.0
+    ids, f1, f2, off, n_ids = _worley(size, rng, cell)
+    tone = rng.normal(0.0, 0.6, n_ids)[ids]
+    light = -(off[0] + off[1]) / (np.sqrt(2) * cell)
+    gap = np.clip((f2 - f1) / 3.0, 0.0, 1.0)
+    gap = gap * gap * (3 - 2 * gap)
+    stones = (tone + 0.9 * light) * gap - 1.6 * (1 - gap)
+    # Soil shading (1/f^2 over ~128 to ~6 px) and fine sand grain (2-4 px).
+    soil = _spectral_noise(size, rng, beta=2.0, f_min=1 / 128, f_max=1 / 6)
+    grain = _spectral_noise(size, rng, beta=0.0, f_min=1 / 4, f_max=1 / 2)
+    return _normalise(stones + 0.5 * soil + 0.25 * grain)
+
+
+def _vstripes(size, rng):
+    x = np.arange(size, dtype=np.float64)
+    phase = rng.uniform(0, 2 * np.pi)
+    row = 0.5 + 0.5 * np.sin(2 * np.pi * x / _STRIPE_PERIOD + phase)
+    return np.broadcast_to(row, (size, size)).copy()
+
+
+def _dstripes(size, rng):
+    y, x = np.mgrid[0:size, 0:size].astype(np.float64)
+    phase = rng.uniform(0, 2 * np.pi)
+    # (x + y) / sqrt(2) is the distance across 45-degree stripes.
+    return 0.5 + 0.5 * np.sin(2 * np.pi * (x + y) / (np.sqrt(2) * _STRIPE_PERIOD) + phase)
+
+
+def _dots(size, rng):
+    n_dots = int(size * size / 120)
+    centres = rng.uniform(0, size, (n_dots, 2))
+    radii = rng.uniform(2.0, 4.0, n_dots)
+    values = rng.uniform(0.7, 1.0, n_dots)
+    img = np.full((size, size), 0.1)
+    return _stamp_disks(img, centres, radii, values, 'max')
+
+
+_MAKERS = {'texture': _texture, 'vstripes': _vstripes, 'dstripes': _dstripes, 'dots': _dots}
+
+
+def make_environment(name, size=1024, random_state=0):
+    """Generate a built-in environment image.
+
+    Parameters
+    ----------
+    name : {'texture', 'vstripes', 'dstripes', 'dots'}
+    size : int, default=1024
+        Side length in pixels (the paper uses a 2448x2448 image).
+    random_state : None, int or numpy.random.Generator, default=0
+
+    Returns
+    -------
+    env : ndarray of float64 of shape (size, size)
+        Intensities in [0, 1].
+    """
+    if name not in _MAKERS:
+        msg = f'make_environment (name): unknown environment {name!r}; expected one of ' \
+              f'{ENVIRONMENT_NAMES}'
+        raise ValueError(msg)
+    if not isinstance(size, (int, np.integer)) or size < _MIN_SIZE:
+        msg = f'make_environment (size): expected an int >= {_MIN_SIZE}, got {size!r}'
+        raise ValueError(msg)
+    rng = check_random_state(random_state)
+    env = _MAKERS[name](int(size), rng)
+    return np.clip(env, 0.0, 1.0)
+
+
+def load_environment(path, min_size=_MIN_SIZE):
+    """Read any image file (via OpenCV) as a grayscale environment in [0, 1].
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    min_size : int, default=32
+        The smallest accepted height and width.
+
+    Returns
+    -------
+    env : ndarray of float64 of shape (H, W)
+    """
+    import cv2
+
+    path = Path(path)
+    if not path.is_file():
+        msg = f'load_environment: no such image file: {str(path)!r}'
+        raise ValueError(msg)
+    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH)
+    if img is None:
+        msg = f'load_environment: OpenCV cannot read {str(path)!r} as an image'
+        raise ValueError(msg)
+    if min(img.shape[:2]) < min_size:
+        msg = (f'load_environment: image {str(path)!r} is {img.shape[1]}x{img.shape[0]}, '
+               f'smaller than {min_size}x{min_size}')
+        raise ValueError(msg)
+    if img.dtype.kind in 'ui':
+        env = img.astype(np.float64) / np.iinfo(img.dtype).max
+    else:
+        env = img.astype(np.float64)
+        lo, hi = np.nanmin(env), np.nanmax(env)
+        env = (env - lo) / (hi - lo) if hi > lo else np.zeros_like(env)
+    return np.clip(env, 0.0, 1.0)
+
+
+def get_environment(spec, size=1024, random_state=0):
+    """An environment from a built-in name, an image path, or a 2-D array.
+
+    Parameters
+    ----------
+    spec : str, os.PathLike or ndarray of shape (H, W)
+        One of :data:`ENVIRONMENT_NAMES`, a path to an image file, or an image in [0, 1].
+    size, random_state
+        Passed to :func:`make_environment` for built-in names.
+
+    Returns
+    -------
+    env : ndarray of float64 of shape (H, W)
+    """
+    if isinstance(spec, np.ndarray):
+        env = np.asarray(spec, dtype=np.float64)
+        if env.ndim != 2 or min(env.shape) < _MIN_SIZE or not np.all(np.isfinite(env)):
+            msg = (f'get_environment (spec): expected a finite 2-D image of at least '
+                   f'{_MIN_SIZE}x{_MIN_SIZE}, got shape {env.shape}')
+            raise ValueError(msg)
+        if env.min() < 0 or env.max() > 1:
+            msg = (f'get_environment (spec): intensities must be in [0, 1], got '
+                   f'[{env.min():.3g}, {env.max():.3g}]')
+            raise ValueError(msg)
+        return env
+    if isinstance(spec, str) and spec in _MAKERS:
+        return make_environment(spec, size=size, random_state=random_state)
+    if isinstance(spec, str) and not Path(spec).suffix and not Path(spec).exists():
+        msg = (f'get_environment (spec): {spec!r} is neither a built-in environment '
+               f'{ENVIRONMENT_NAMES} nor an image file')
+        raise ValueError(msg)
+    return load_environment(spec)
