@@ -490,7 +490,7 @@ def _heat(values, vmin, vmax, colormap):
 
 
 def predictor_matrix_image(Pq, scale=24, vmin=0.0, vmax=None, colormap=cv2.COLORMAP_VIRIDIS):
-    """Heat map of a predictor matrix: row ``r`` (receiver) down, column ``t`` (transmitter) across.
+    """Heat map of a predictor matrix: receiver ``r`` down the rows, transmitter ``t`` across.
 
     Parameters
     ----------
