@@ -82,23 +82,28 @@ def _worley(size, rng, cell, warp=2.0):
     y = y + 4 * warp + warp * _spectral_noise(size, rng, 2.0, 1 / 32, 1 / 6)
     x = np.clip(x, 0, (n_cells - 2) * cell - 1e-6)
     y = np.clip(y, 0, (n_cells - 2) * cell - 1e-6)
-    gx = (x // cell).astype(np.intp) + 1
-    gy = (y // cell).astype(np.intp) + 1
-    best = np.full((2, size, size), np.inf)
+    gid = (y // cell).astype(np.intp) * n_cells + (x // cell).astype(np.intp) + n_cells + 1
+    seeds_x = seeds[..., 0].ravel()
+    seeds_y = seeds[..., 1].ravel()
+    # Squared distances; F1 <= F2 are kept in place with masked copies (no temporaries).
+    f1 = np.full((size, size), np.inf)
+    f2 = np.full((size, size), np.inf)
     best_id = np.zeros((size, size), dtype=np.intp)
-    best_off = np.zeros((2, size, size))
+    off_x = np.zeros((size, size))
+    off_y = np.zeros((size, size))
     for oy in (-1, 0, 1):
         for ox in (-1, 0, 1):
-            cy, cx = gy + oy, gx + ox
-            sx, sy = seeds[cy, cx, 0], seeds[cy, cx, 1]
-            d = np.hypot(x - sx, y - sy)
-            closer = d < best[0]
-            best[1] = np.where(closer, best[0], np.minimum(best[1], d))
-            best[0] = np.where(closer, d, best[0])
-            best_id = np.where(closer, cy * n_cells + cx, best_id)
-            best_off[0] = np.where(closer, x - sx, best_off[0])
-            best_off[1] = np.where(closer, y - sy, best_off[1])
-    return best_id, best[0], best[1], best_off, n_cells * n_cells
+            cid = gid + (oy * n_cells + ox)
+            dx = x - np.take(seeds_x, cid)
+            dy = y - np.take(seeds_y, cid)
+            d = dx * dx + dy * dy
+            closer = d < f1
+            np.minimum(f2, np.where(closer, f1, d), out=f2)
+            np.copyto(f1, d, where=closer)
+            np.copyto(best_id, cid, where=closer)
+            np.copyto(off_x, dx, where=closer)
+            np.copyto(off_y, dy, where=closer)
+    return best_id, np.sqrt(f1), np.sqrt(f2), (off_x, off_y), n_cells * n_cells
 
 
 def _texture(size, rng):
