@@ -164,8 +164,8 @@ def make_environment(name, size=1024, random_state=0):
         Intensities in [0, 1].
     """
     if name not in _MAKERS:
-        msg = f'make_environment (name): unknown environment {name!r}; expected one of ' \
-              f'{ENVIRONMENT_NAMES}'
+        msg = (f'make_environment (name): unknown environment {name!r}; expected one of '
+               f'{ENVIRONMENT_NAMES}')
         raise ValueError(msg)
     if not isinstance(size, (int, np.integer)) or size < _MIN_SIZE:
         msg = f'make_environment (size): expected an int >= {_MIN_SIZE}, got {size!r}'

@@ -29,7 +29,7 @@ __all__ = ['Protocol', 'ACT_XY', 'ACT_RZ', 'PROTOCOL_NAMES', 'get_protocol', 'ma
            'make_splits']
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Protocol:
     """A finite set of retina moves.
 
@@ -70,9 +70,12 @@ class Protocol:
             Camera rotation in radians (counter-clockwise on the image).
         zoom : ndarray of shape (n,)
         """
+        caller = f'Protocol({self.name!r}).transforms'
         ids = np.asarray(action_ids)
-        ids = check_actions(ids, 'action_ids', f'Protocol({self.name!r}).transforms',
-                            ids.shape[0] if ids.ndim else -1, self.n_actions)
+        if ids.ndim != 1:
+            msg = f'{caller} (action_ids): expected shape (n,), got {ids.shape}'
+            raise ValueError(msg)
+        ids = check_actions(ids, 'action_ids', caller, ids.shape[0], self.n_actions)
         params = self.action_params[ids]
         n = ids.shape[0]
         if self.name == 'xy':

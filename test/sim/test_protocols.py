@@ -98,3 +98,10 @@ def test_margin_keeps_every_action_inside_the_environment():
         env = np.zeros((2 * m + 1, 2 * m + 1))
         ids = np.arange(81)
         protocol.apply(env, np.full((81, 2), float(m)), ids)
+
+
+def test_protocol_transforms_reject_out_of_range_and_scalar_ids():
+    with pytest.raises(ValueError, match='out of range'):
+        ACT_XY.transforms([81])
+    with pytest.raises(ValueError, match=r'action_ids.*shape \(n,\)'):
+        ACT_XY.transforms(3)
