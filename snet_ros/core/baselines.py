@@ -97,32 +97,38 @@ def _fit_linear_nnet(I0, I1, actions, n_actions, n_hidden):
     return W1, W2
 
 
-def _design(I0, actions, n_actions):
-    """``X = [I0, Q]`` of shape (n, Ns + Nm), Q the one-hot actions (bias handled apart)."""
-    n = I0.shape[0]
-    Q = np.zeros((n, n_actions))
-    Q[np.arange(n), actions] = 1.0
-    return np.hstack([I0, Q])
-
-
-def _tanh_loss_grad(theta, X, Y, n_hidden):
+def _tanh_loss_grad(theta, I0, actions, n_actions, Y, n_hidden, yy=None, I0_t=None):
     """Loss ``L = 1/2 sum_(k,p) (i1'_(k,p) - i1_(k,p))^2`` of eq. (1), f = tanh, and dL/dtheta.
 
-    ``theta`` is ``[W1.ravel(), W2.ravel()]``; ``X = [I0, Q]`` (the bias row of ``W1`` is added
-    apart). Backpropagation: ``R = H1 W2 - Y``, ``dW2 = H1^T R``,
-    ``dA = (R W2[:-1]^T) * (1 - H^2)``, ``dW1 = [X, 1]^T dA``.
+    ``theta`` is ``[W1.ravel(), W2.ravel()]``. ``yy = sum(Y**2)`` and ``I0_t``, a contiguous
+    copy of ``I0.T``, may be passed precomputed (they speed up repeated calls).
+
+    Backpropagation with the residual ``R = H1 W2 - Y`` (``H1 = [H, 1]``): ``dW2 = H1^T R``,
+    ``dA = (R W2[:-1]^T) * (1 - H^2)``, ``dW1 = [I0, Q, 1]^T dA``. ``R`` (n x Ns) is never
+    formed: with ``G = H1^T H1`` and ``C = H1^T Y``, ``L = 1/2 (yy - 2 <W2, C> + <W2, G W2>)``,
+    ``dW2 = G W2 - C`` and ``R W2[:-1]^T = H1 (W2 W2[:-1]^T) - Y W2[:-1]^T``. The one-hot
+    ``Q`` is never formed either: its rows of ``W1`` are gathered by action id, and their
+    gradient is a per-action sum (``bincount``).
     """
-    n_in = X.shape[1] + 1
-    n_out = Y.shape[1]
+    n_pixels = I0.shape[1]
+    n_in = n_pixels + n_actions + 1
     W1 = theta[:n_in * n_hidden].reshape(n_in, n_hidden)
-    W2 = theta[n_in * n_hidden:].reshape(n_hidden + 1, n_out)
-    H = np.tanh(X @ W1[:-1] + W1[-1])
-    R = H @ W2[:-1] + W2[-1] - Y
-    loss = 0.5 * float(np.vdot(R, R))
-    dA = (R @ W2[:-1].T) * (1.0 - H * H)
-    g1 = np.vstack([X.T @ dA, dA.sum(axis=0)])
-    g2 = np.vstack([H.T @ R, R.sum(axis=0)])
-    return loss, np.concatenate([g1.ravel(), g2.ravel()])
+    W2 = theta[n_in * n_hidden:].reshape(n_hidden + 1, Y.shape[1])
+    if yy is None:
+        yy = float(np.vdot(Y, Y))
+    if I0_t is None:
+        I0_t = np.ascontiguousarray(I0.T)
+    H = np.tanh(I0 @ W1[:n_pixels] + W1[n_pixels:-1][actions] + W1[-1])
+    H1 = np.hstack([H, np.ones((H.shape[0], 1))])
+    C = H1.T @ Y
+    GW2 = (H1.T @ H1) @ W2
+    loss = 0.5 * max(yy - 2.0 * float(np.vdot(W2, C)) + float(np.vdot(W2, GW2)), 0.0)
+    W2h = W2[:-1]
+    dA = (H1 @ (W2 @ W2h.T) - Y @ W2h.T) * (1.0 - H * H)
+    g_act = np.stack([np.bincount(actions, weights=dA[:, j], minlength=n_actions)
+                      for j in range(n_hidden)], axis=1)
+    g1 = np.vstack([I0_t @ dA, g_act, dA.sum(axis=0)])
+    return loss, np.concatenate([g1.ravel(), (GW2 - C).ravel()])
 
 
 def _init_from_linear(I0, I1, actions, n_actions, n_hidden):
@@ -162,7 +168,7 @@ def _fit_tanh_nnet(I0, I1, actions, n_actions, W1, W2, validation, max_iter, tol
     n_hidden = W1.shape[1]
     n_w1 = W1.size
     shape1, shape2 = W1.shape, W2.shape
-    X = _design(I0, actions, n_actions)
+    I0_t = np.ascontiguousarray(I0.T)
     n = I0.shape[0]
     options = {'maxiter': check_every, 'maxfun': 4 * check_every + 20, 'ftol': tol,
                'gtol': tol * n, 'maxcor': 20}
@@ -180,14 +186,16 @@ def _fit_tanh_nnet(I0, I1, actions, n_actions, W1, W2, validation, max_iter, tol
         return entry
 
     theta = np.concatenate([W1.ravel(), W2.ravel()])
-    loss0 = _tanh_loss_grad(theta, X, I1, n_hidden)[0]
+    yy = float(np.vdot(I1, I1))
+    loss0 = _tanh_loss_grad(theta, I0, actions, n_actions, I1, n_hidden, yy, I0_t)[0]
     history = [evaluate(theta, 0, loss0)]
     best_theta, best_val, stale = theta, history[0].get('val_rmse', np.inf), 0
     n_iter, reason = 0, 'max_iter'
     while n_iter < max_iter:
         options['maxiter'] = min(check_every, max_iter - n_iter)
-        res = scipy.optimize.minimize(_tanh_loss_grad, theta, args=(X, I1, n_hidden),
-                                      jac=True, method='L-BFGS-B', options=options)
+        res = scipy.optimize.minimize(_tanh_loss_grad, theta, jac=True,
+                                      args=(I0, actions, n_actions, I1, n_hidden, yy, I0_t),
+                                      method='L-BFGS-B', options=options)
         theta = res.x
         n_iter += max(int(res.nit), 1)
         entry = evaluate(theta, n_iter, res.fun)

@@ -7,7 +7,7 @@ import pytest
 import scipy.optimize
 
 from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, \
-    TanhNNet, _design, _forward, _tanh_loss_grad
+    TanhNNet, _forward, _tanh_loss_grad
 from snet_ros.core.errors import ConvergenceWarning, ModelFileError, NotFittedError
 
 
@@ -27,7 +27,8 @@ def _shift_data(n_per=6, side=5, n_shifts=3, seed=0):
     dy = np.array([s[1] for s in shifts])[actions]
     r = np.arange(side)
     I0 = env[y[:, None, None] + r[None, :, None], x[:, None, None] + r[None, None, :]]
-    I1 = env[(y + dy)[:, None, None] + r[None, :, None], (x + dx)[:, None, None] + r[None, None, :]]
+    I1 = env[(y + dy)[:, None, None] + r[None, :, None],
+             (x + dx)[:, None, None] + r[None, None, :]]
     return I0.reshape(n, -1), I1.reshape(n, -1), actions
 
 
@@ -124,16 +125,15 @@ def test_tanh_gradient_matches_central_differences():
     I0 = rng.random((n, n_pixels))
     Y = rng.random((n, n_pixels))
     actions = rng.integers(0, n_actions, n)
-    X = _design(I0, actions, n_actions)
     theta = rng.normal(scale=0.7, size=(n_pixels + n_actions + 1) * k + (k + 1) * n_pixels)
-    _, grad = _tanh_loss_grad(theta, X, Y, k)
+    _, grad = _tanh_loss_grad(theta, I0, actions, n_actions, Y, k)
     h = 1e-6
     numeric = np.empty_like(theta)
     for i in range(theta.size):
         e = np.zeros_like(theta)
         e[i] = h
-        numeric[i] = (_tanh_loss_grad(theta + e, X, Y, k)[0]
-                      - _tanh_loss_grad(theta - e, X, Y, k)[0]) / (2 * h)
+        numeric[i] = (_tanh_loss_grad(theta + e, I0, actions, n_actions, Y, k)[0]
+                      - _tanh_loss_grad(theta - e, I0, actions, n_actions, Y, k)[0]) / (2 * h)
     np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-8)
 
 
@@ -143,7 +143,7 @@ def test_tanh_loss_is_the_half_sum_of_squares_of_eq1():
     actions = rng.integers(0, 3, 10)
     W1, W2 = rng.normal(size=(8, 2)), rng.normal(size=(3, 4))
     theta = np.concatenate([W1.ravel(), W2.ravel()])
-    loss, _ = _tanh_loss_grad(theta, _design(I0, actions, 3), Y, 2)
+    loss, _ = _tanh_loss_grad(theta, I0, actions, 3, Y, 2)
     pred = _forward(W1, W2, I0, actions, 'tanh')[1]
     assert loss == pytest.approx(0.5 * np.sum((pred - Y) ** 2))
 
