@@ -257,7 +257,7 @@ def mf_map_figure(M, grid_shape=(9, 9), row_values=None, col_values=None, row_la
 
 
 def flow_map_figure(S, Pq, retina_shape, threshold=0.25, action_name=None, voronoi=False,
-                    title=None, ax=None):
+                    action_vector=None, title=None, ax=None):
     """Motion flow map of one action's predictor over the RF map (Figs. 8 right, 9).
 
     Arrows go from transmitter to receiver RF centroid for each raw entry ``Pq[r, t] >
@@ -273,6 +273,9 @@ def flow_map_figure(S, Pq, retina_shape, threshold=0.25, action_name=None, voron
     action_name : str, optional
         Named in the title, e.g. ``'u = (4, 4)'``.
     voronoi : bool, default=False
+    action_vector : tuple (dx, dy), optional
+        The action's image motion in pixels (x right, y down), drawn as a boxed arrow in the
+        top-left corner as in Fig. 9, scaled so the longest of ``|dx|, |dy|`` fills the box.
     title : str, optional
         Overrides the default title.
     ax : matplotlib Axes, optional
@@ -289,6 +292,8 @@ def flow_map_figure(S, Pq, retina_shape, threshold=0.25, action_name=None, voron
     ax.imshow(img, extent=(-0.5, w - 0.5, h - 0.5, -0.5), interpolation='nearest')
     if voronoi:
         _draw_voronoi(ax, S, (h, w))
+    if action_vector is not None:
+        _draw_action_box(ax, action_vector)
     if title is None:
         name = f'action {action_name}' if action_name is not None else 'one action'
         title = f'Motion flow map, {name}\n({n_links} links with weight > {threshold:g})'
@@ -296,6 +301,23 @@ def flow_map_figure(S, Pq, retina_shape, threshold=0.25, action_name=None, voron
     ax.set_xlabel('pixel column')
     ax.set_ylabel('pixel row')
     return fig
+
+
+def _draw_action_box(ax, vector):
+    dx, dy = (float(v) for v in vector)
+    box = ax.inset_axes([0.02, 0.78, 0.2, 0.2])
+    box.set_xlim(-1, 1)
+    box.set_ylim(1, -1)
+    box.set_xticks([])
+    box.set_yticks([])
+    box.set_facecolor('white')
+    norm = max(abs(dx), abs(dy))
+    if norm > 0:
+        box.annotate('', xy=(0.8 * dx / norm, 0.8 * dy / norm),
+                     xytext=(-0.8 * dx / norm, -0.8 * dy / norm),
+                     arrowprops=dict(arrowstyle='->', lw=2, color='k'))
+    else:
+        box.plot(0, 0, 'ko', ms=4)
 
 
 def predictor_matrix_figure(Pq, title='Predictor $P^q$', vmax=None, ax=None):

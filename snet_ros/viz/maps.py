@@ -274,9 +274,10 @@ def rf_overlap_map(S, retina_shape, scale=16, grid=True):
     """Colour blend of overlapping receptive fields.
 
     Each RF is normalised by its own peak, ``W[k, p] = S[k, p] / max_p S[k, p]``. The hue at
-    pixel ``p`` is the ``W[:, p]``-weighted mean of the RF colours and its brightness is the total
-    ``sum_k S[k, p]`` relative to the largest total over the retina (black = not covered). Where a
-    single RF dominates the colour is pure; a muddy mix shows overlap.
+    pixel ``p`` is the ``W[:, p]``-weighted mean of the RF colours and its brightness is
+    ``sqrt(T_p / max T)`` with ``T_p = sum_k S[k, p]`` the total weight (black = not covered;
+    the square root keeps weakly covered pixels readable). Where a single RF dominates the colour
+    is pure; a muddy mix shows overlap.
 
     Returns
     -------
@@ -293,7 +294,7 @@ def rf_overlap_map(S, retina_shape, scale=16, grid=True):
                     where=wsum[:, None] > 0)
     total = S.sum(axis=0)
     tmax = float(total.max()) if total.size else 0.0
-    bright = total / tmax if tmax > 0 else total
+    bright = np.sqrt(total / tmax) if tmax > 0 else total
     small = np.clip(np.round(mix * bright[:, None]), 0, 255).astype(np.uint8).reshape(h, w, 3)
     img = np.repeat(np.repeat(small, scale, axis=0), scale, axis=1)
     if scale >= 4 and grid:

@@ -59,7 +59,8 @@ FIGURES = {
     'mf_no_grid': lambda: figures.mf_map_figure(np.vstack([xy_M(), xy_M()[:14]]),
                                                 grid_shape=None),
     'flow': lambda: figures.flow_map_figure(grid_S(), shift_right_P(), (H, W),
-                                            action_name='u = (0, 1)', voronoi=True),
+                                            action_name='u = (0, 1)', voronoi=True,
+                                            action_vector=(1, 0)),
     'predictor': lambda: figures.predictor_matrix_figure(shift_right_P()),
     'rmse_maps': lambda: figures.rmse_maps_figure(
         {'SNet': RNG.random(H * W), 'NNet': RNG.random((H, W))}, (H, W)),
@@ -115,3 +116,13 @@ def test_rmse_maps_figure_raises_on_wrong_map_size():
 def test_training_curves_figure_raises_on_empty_history():
     with pytest.raises(ValueError, match=r'training_curves_figure \(history\)'):
         figures.training_curves_figure([])
+
+
+def test_importing_viz_does_not_import_matplotlib():
+    import subprocess
+    import sys
+    from pathlib import Path
+    code = ('import sys; import snet_ros.viz.maps, snet_ros.viz.figures; '
+            'assert "matplotlib" not in sys.modules, "matplotlib imported"')
+    repo = Path(__file__).resolve().parents[2]
+    subprocess.run([sys.executable, '-c', code], check=True, cwd=repo)
