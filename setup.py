@@ -48,7 +48,6 @@ setup(
     maintainer_email='snet-ros@example.com',
     description='Sensorimotor Network (SNet) image prediction as ROS 2 Jazzy nodes.',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'sim = snet_ros.nodes.sim_node:main',
