@@ -167,7 +167,8 @@ def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
     Parameters
     ----------
     gray : ndarray of shape (height, width)
-        Intensities in [0, 1].
+        Float intensities in [0, 1]; ``uint8`` and ``uint16`` images are scaled by 1/255 and
+        1/65535 (e.g. a frame read with ``cv2.imread(path, cv2.IMREAD_GRAYSCALE)``).
     retina_shape : tuple of int, default=(15, 15)
         ``(rows, cols)`` of the retina.
     interpolation : {'area', 'bilinear'}, default='area'
@@ -191,7 +192,11 @@ def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
         msg = f'to_retina (gray): expected a non-empty 2-D image, got shape {arr.shape}'
         raise ValueError(msg)
     rows, cols = (int(v) for v in retina_shape)
-    if arr.dtype not in (np.float32, np.float64):
+    if arr.dtype == np.uint8:
+        arr = arr.astype(np.float32) * np.float32(1.0 / 255.0)
+    elif arr.dtype == np.uint16:
+        arr = arr.astype(np.float32) * np.float32(1.0 / 65535.0)
+    elif arr.dtype not in (np.float32, np.float64):
         arr = arr.astype(np.float32)
     small = cv2.resize(arr, (cols, rows), interpolation=_INTERPOLATIONS[interpolation])
     return small.astype(np.float64).reshape(-1)

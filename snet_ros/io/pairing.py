@@ -105,6 +105,11 @@ class FramePairer:
         self._kept_frame = None
         self._last_t = None
 
+    @property
+    def last_kept_ns(self):
+        """Time of the frame the next pair will start from, or None after a reset."""
+        return self._kept_t
+
     def keeps(self, t_ns):
         """Whether :meth:`push` at ``t_ns`` would keep the frame (it has no side effects).
 
