@@ -34,7 +34,8 @@ class TripletRecord(NamedTuple):
     Attributes
     ----------
     i0, i1 : ndarray of float64 of shape (Ns,)
-        Retina images before and after the move (row-major, in [0, 1]).
+        Retina images before and after the move (row-major, in [0, 1]). Read-only: the
+        ``i1`` of one record is the ``i0`` of the next.
     action : int
         The action id ``q``.
     motion : ndarray of float64 of shape (4,)
@@ -236,6 +237,7 @@ class TripletBuilder:
                 raise ImageFormatError(msg) from err
             _logger.debug('dropping frame at %d ns: %s', t, err)
             return []
+        retina.flags.writeable = False  # shared by two consecutive records
         self._pending.extend(self.pairer.push(t, retina))
         return self._drain()
 

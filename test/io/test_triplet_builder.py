@@ -71,7 +71,8 @@ def test_builder_emits_one_triplet_per_pair_with_first_appearance_action_ids():
     # i0 of each pair is the retina of frame 15 k, i1 that of frame 15 (k + 1)
     np.testing.assert_allclose([r.i0[0] for r in records], [(15 * k % 97) / 97 for k in
                                                             range(N_PAIRS)], atol=1e-6)
-    assert records[0].i0.shape == (12,)
+    assert records[0].i0.shape == (12,) and records[0].i1 is records[1].i0
+    assert not records[0].i0.flags.writeable
 
 
 def test_builder_buffers_the_warmup_then_emits_all_of_it_at_once():
