@@ -8,8 +8,9 @@ Writes (in a temporary folder) ROS 1 bags of 640x360 images at 30 fps plus nav_m
 - reader: ``RosbagRecording.images()``, i.e. deserialise + ``to_gray`` to float32 (H, W),
   and ``RosbagRecording.poses()`` separately;
 
-and prints the reader / baseline ratio (best of ``--repeats`` runs each), the real-time factor (recording duration / elapsed) and
-the peak memory traced (tracemalloc) while streaming, which should not grow with the length.
+and prints the reader / baseline ratio (best of ``--repeats`` runs each), the real-time factor
+(recording duration / elapsed) and the peak memory traced (tracemalloc) while streaming,
+which should not grow with the length of the recording.
 
 Run: ``PYTHONPATH=. python bench/bench_recordings.py [--encoding rgb8] [--seconds 10 20]``.
 """

@@ -26,9 +26,9 @@ from __future__ import annotations
 import csv
 import math
 
-from ..motion import Pose
 from ._base import read_gray_file, Recording
 from .errors import RecordingError
+from ..motion import Pose
 
 __all__ = ['COLUMNS', 'CsvRecording']
 

@@ -26,10 +26,10 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from ..errors import MotionError
-from ..motion import Pose, pose_from_ned, yaw_from_quaternion
 from ._base import check_finite_pose, read_gray_file, Recording
 from .errors import RecordingError
+from ..errors import MotionError
+from ..motion import Pose, pose_from_ned, yaw_from_quaternion
 
 __all__ = ['find_pose_folder', 'IMAGE_SUFFIXES', 'PoseFolderRecording']
 

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import logging
 import math
-from pathlib import Path
 import sqlite3
 import struct
 
@@ -46,11 +45,11 @@ from rosbags.rosbag2 import ReaderError as Reader2Error
 from rosbags.serde import SerdeError
 from rosbags.typesys import get_typestore, Stores, TypesysError
 
+from ._base import check_finite_pose, Recording, StrictlyIncreasing
+from .errors import RecordingError
 from ..errors import ImageFormatError, StreamError
 from ..images import to_gray
 from ..motion import Pose, pose_from_odometry, stamp_to_ns, wrap_angle
-from ._base import check_finite_pose, Recording, StrictlyIncreasing
-from .errors import RecordingError
 
 __all__ = ['IMAGE_TYPES', 'NAVDATA_TYPE', 'ODOMETRY_TYPE', 'RosbagRecording']
 

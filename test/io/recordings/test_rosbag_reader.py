@@ -37,7 +37,7 @@ def test_ros2_bag_round_trips_images_and_odometry(kit, tmp_path, ros2_msgs, stor
 @pytest.mark.parametrize('storage', ['sqlite3', 'mcap'])
 def test_ros2_bag_decodes_compressed_images(kit, tmp_path, ros2_msgs, storage):
     items = kit.camera_and_odometry(ros2_msgs, image_topic='/cam/image_raw/compressed',
-                                compressed=True)
+                                    compressed=True)
     bag = kit.write_ros2_bag(tmp_path / 'bag', storage, items)
     with open_recording(bag) as rec:
         images = list(rec.images())
@@ -106,13 +106,13 @@ def test_ros1_bag_round_trips_odometry_and_images(kit, tmp_path, ros1_msgs):
         assert len(list(rec.poses())) == 7
 
 
-def test_auto_pick_prefers_ardrone_names_then_most_messages_then_name(kit, tmp_path, ros2_msgs,
-                                                                     caplog):
+def test_auto_pick_prefers_ardrone_names_then_most_messages_then_name(kit, tmp_path,
+                                                                      ros2_msgs, caplog):
     items = kit.camera_and_odometry(ros2_msgs, n_images=2, image_topic='/b/image')
     items += kit.camera_and_odometry(ros2_msgs, n_images=2, n_odom=0,
                                      image_topic='/a/image')
     items += kit.camera_and_odometry(ros2_msgs, n_images=3, n_odom=0, image_topic='/c/image',
-                                 t0=T0 + 7)
+                                     t0=T0 + 7)
     items.sort(key=lambda item: item[2])
     bag = kit.write_ros2_bag(tmp_path / 'several', 'sqlite3', items)
     with caplog.at_level(logging.INFO), RosbagRecording(bag) as rec:
@@ -122,7 +122,7 @@ def test_auto_pick_prefers_ardrone_names_then_most_messages_then_name(kit, tmp_p
 
     items = kit.camera_and_odometry(ros2_msgs, n_images=2, image_topic='/a/image')
     items += kit.camera_and_odometry(ros2_msgs, n_images=2, n_odom=0, image_topic='/b/image',
-                                 t0=T0 + 3)
+                                     t0=T0 + 3)
     items.sort(key=lambda item: item[2])
     bag = kit.write_ros2_bag(tmp_path / 'tie', 'sqlite3', items)
     with RosbagRecording(bag) as rec:
@@ -130,7 +130,7 @@ def test_auto_pick_prefers_ardrone_names_then_most_messages_then_name(kit, tmp_p
 
     items = kit.camera_and_odometry(ros2_msgs, n_images=5, image_topic='/z/image')
     items += kit.camera_and_odometry(ros2_msgs, n_images=1, n_odom=0,
-                                 image_topic='/ardrone/image_raw', t0=T0 + 3)
+                                     image_topic='/ardrone/image_raw', t0=T0 + 3)
     items.sort(key=lambda item: item[2])
     bag = kit.write_ros2_bag(tmp_path / 'ardrone', 'sqlite3', items)
     with RosbagRecording(bag) as rec:
