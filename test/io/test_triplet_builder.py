@@ -1,4 +1,5 @@
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -7,7 +8,7 @@ import pytest
 from snet_ros.core.triplets import Triplets
 from snet_ros.io.errors import StreamError, TimeOrderError
 from snet_ros.io.images import gray_to_image_fields
-from snet_ros.io.motion import Pose, PoseTrack
+from snet_ros.io.motion import Pose, PoseTrack, pose_from_ned, yaw_from_quaternion
 from snet_ros.io.quantiser import MotionQuantiser
 from snet_ros.io.triplet_builder import TripletBuilder, build_triplets
 
@@ -178,3 +179,25 @@ def test_build_triplets_accepts_a_pose_track_and_raises_when_nothing_pairs():
     track = PoseTrack.from_poses(_poses(_velocities()))
     with pytest.raises(StreamError, match='no triplets could be built'):
         build_triplets(iter(_frames()[:10]), track)
+
+
+TARTANAIR = Path(__file__).resolve().parents[2] / '..' / 'shared' / 'data' / 'tartanair_excerpt'
+
+
+@pytest.mark.skipif(not TARTANAIR.is_dir(), reason='shared TartanAir excerpt not present')
+def test_build_triplets_on_the_real_tartanair_excerpt():
+    cv2 = pytest.importorskip('cv2')
+    rows = np.loadtxt(TARTANAIR / 'pose_left.txt')[:16]
+    poses = [pose_from_ned(i * NS // 10, tx, ty, tz, yaw_from_quaternion(qx, qy, qz, qw))
+             for i, (tx, ty, tz, qx, qy, qz, qw) in enumerate(rows)]
+
+    def images():
+        for i in range(16):
+            path = TARTANAIR / 'image_left' / f'{i:06d}_left.png'
+            yield i * NS // 10, cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+
+    triplets, q = build_triplets(images(), poses)
+    assert len(triplets) == 3 and triplets.I0.shape == (3, 225)
+    assert 0.0 < triplets.I0.min() and triplets.I0.max() < 1.0
+    steps = np.linalg.norm(triplets.motion[:, :3], axis=1)
+    assert np.all((0.3 < steps) & (steps < 0.8))  # ~0.106 m per 0.1 s frame
