@@ -103,5 +103,16 @@ log "installing ROS 2 Jazzy wheels, colcon and pytest"
 pip_install "${ROS_PACKAGES[@]}"
 log "installing snet_ros (editable)"
 pip_install -e .
+
+# An editable install has no share/ files (PEP 660 makes only the code editable). Register the
+# package in .venv's ament index with links into the checkout, so that with
+# AMENT_PREFIX_PATH=$VENV get_package_share_directory('snet_ros') finds package.xml, config/ and
+# launch/ of this working tree, as after `colcon build --symlink-install`.
+mkdir -p "$VENV/share/ament_index/resource_index/packages" "$VENV/share/snet_ros"
+: > "$VENV/share/ament_index/resource_index/packages/snet_ros"
+for name in package.xml config launch; do
+    ln -sfn "$REPO_ROOT/$name" "$VENV/share/snet_ros/$name"
+done
+
 echo "$WANT" > "$STAMP"
 log "done: $VENV"

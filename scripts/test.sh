@@ -12,8 +12,18 @@ export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 export MPLBACKEND=${MPLBACKEND:-Agg}
 unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
 
+# Default to the whole test/ tree unless a path or node id was given
+# (`bash scripts/test.sh -k rmse` runs all of test/, `bash scripts/test.sh test/core` only that).
+targets=(test)
+for arg in "$@"; do
+    case "$arg" in
+        -*) ;;
+        *) if [ -e "${arg%%::*}" ]; then targets=(); break; fi ;;
+    esac
+done
+
 rc=0
-.venv/bin/python -m pytest test -q "$@" || rc=$?
+.venv/bin/python -m pytest "${targets[@]}" -q "$@" || rc=$?
 if [ "$rc" = 5 ]; then
     echo "error: pytest collected no tests (exit code 5)" >&2
 fi
