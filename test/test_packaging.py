@@ -94,3 +94,21 @@ def test_package_xml_declares_ament_python_and_apache_license():
     assert root.findtext('license') == 'Apache-2.0'
     exec_depends = {e.text for e in root.findall('exec_depend')}
     assert {'rclpy', 'sensor_msgs', 'python3-numpy', 'rosbags'} <= exec_depends
+
+
+def test_ros_domain_id_fixture_gives_a_locked_localhost_domain(ros_domain_id):
+    assert 1 <= ros_domain_id <= 101
+    assert os.environ['ROS_DOMAIN_ID'] == str(ros_domain_id)
+    assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
+    # Another process asking now gets a different id.
+    conftest = str(REPO_ROOT / 'test' / 'conftest.py')
+    code = (
+        'import importlib.util; '
+        f'spec = importlib.util.spec_from_file_location("c", {conftest!r}); '
+        'c = importlib.util.module_from_spec(spec); spec.loader.exec_module(c); '
+        'print(c._acquire_domain_id()[0])'
+    )
+    proc = subprocess.run(
+        [sys.executable, '-c', code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert int(proc.stdout) != ros_domain_id
