@@ -1,0 +1,417 @@
+"""The SNet solver: projected block-coordinate descent on P, M and S (Algorithm 1).
+
+Model (paper eq. 3), for a triplet ``(x, y, a)`` with ``x = i0``, ``y = i1`` and action id ``a``::
+
+    y' = S^T P^a S x,        P^a = sum_j M[a, j] P_j,
+
+with ``S`` (ns, Ns), ``M`` (Nm, nm), ``P`` (nm, ns, ns), all nonnegative. The objective is
+
+    L(S, M, P) = 1/2 sum_n || S^T P^{a_n} S x_n - y_n ||^2.
+
+Why it is fast
+--------------
+Given ``S``, only the codes ``o0 = S x`` and ``o1 = S y`` matter to the P and M blocks, through
+the per-action statistics ``A_a = sum o0 o0^T``, ``B_a = sum o0 o1^T`` (ns x ns each) and the Gram
+matrix ``G = S S^T``::
+
+    L = 1/2 sum_a [ tr(G P^a A_a P^a^T) - 2 tr(P^a B_a) ] + 1/2 ||Y||^2.
+
+Both blocks are then convex quadratics whose Hessians are known in closed form, so they are solved
+by accelerated projected gradient (FISTA with restart) with the exact Lipschitz constant:
+
+- P block: the Hessian is ``K (x) G`` with ``K[(j,t),(k,t')] = sum_a M[a,j] M[a,k] A_a[t,t']``,
+  so ``L_P = lambda_max(K) * lambda_max(G)`` (eigenvalues of a Kronecker product multiply).
+- M block: the rows of ``M`` decouple; row ``a`` has Hessian
+  ``H_a[j,k] = tr(G P_j A_a P_k^T)`` and step ``1 / lambda_max(H_a)``.
+
+Neither step touches the images, so both are almost free. The S block is quartic in ``S``; it takes
+projected gradient steps with a backtracking line search that enforces the sufficient-decrease
+condition of projected gradient,
+``L(S+) <= L(S) + <grad, S+ - S> + ||S+ - S||^2 / (2 eta)``, which guarantees descent.
+
+Gauge: ``(S, P) -> (S / c, c^2 P)`` and ``(M, P) -> (M / c, c P)`` leave every prediction unchanged;
+after their blocks ``S`` and ``M`` are rescaled to fixed Frobenius norms and ``P`` compensates, so
+the rescaling never changes the loss (Algorithm 1's normalisation, without its side effect).
+"""
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+__all__ = ['SolverData', 'SolverState', 'SolverSettings', 'prepare_data', 'init_state', 'run',
+           'predict_codes', 'predict_images', 'loss_and_grad_S']
+
+
+@dataclass
+class SolverData:
+    """Triplets sorted by action, so each action's samples are one contiguous segment.
+
+    Attributes
+    ----------
+    X, Y : ndarray of shape (n, Ns)
+        Images before and after the move, rows grouped by action.
+    bounds : ndarray of int of shape (n_actions + 1,)
+        Action ``a`` owns rows ``bounds[a]:bounds[a + 1]``.
+    order : ndarray of int of shape (n,)
+        ``X = I0[order]``.
+    yy : float
+        ``sum(Y ** 2)``, the constant term of the loss.
+    """
+
+    X: np.ndarray
+    Y: np.ndarray
+    bounds: np.ndarray
+    order: np.ndarray
+    yy: float
+
+    @property
+    def n_actions(self):
+        return len(self.bounds) - 1
+
+    def segments(self):
+        """Yield ``(a, start, stop)`` for every action that has samples."""
+        b = self.bounds
+        for a in np.flatnonzero(b[1:] > b[:-1]):
+            yield int(a), int(b[a]), int(b[a + 1])
+
+
+def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
+    """Sort triplets by action; see :class:`SolverData`."""
+    order = np.argsort(actions, kind='stable')
+    counts = np.bincount(actions, minlength=n_actions)
+    bounds = np.concatenate([[0], np.cumsum(counts)])
+    X = np.ascontiguousarray(I0[order], dtype=dtype)
+    Y = np.ascontiguousarray(I1[order], dtype=dtype)
+    return SolverData(X, Y, bounds, order, float(np.sum(Y * Y)))
+
+
+@dataclass
+class SolverSettings:
+    """Iteration counts, stopping rule and gauge of the solver (see ``SNet`` for meanings)."""
+
+    max_iter: int = 500
+    patience: int = 10
+    tol: float = 1e-4
+    p_steps: int = 30
+    m_steps: int = 30
+    s_steps: int = 10
+    s_norm: float = 3.0
+    m_norm: float = 9.0
+    plain: bool = False
+
+
+@dataclass
+class SolverState:
+    """The parameters being optimised and the S block's step-size memory."""
+
+    S: np.ndarray
+    M: np.ndarray
+    P: np.ndarray
+    eta_S: float = 1.0
+    history: list = field(default_factory=list)
+
+
+def init_state(n_pixels, n_actions, n_sensors, n_motors, rng, noise=0.01,
+               init='partition', s_norm=3.0, m_norm=9.0):
+    """Random starting point.
+
+    ``init='partition'`` puts each pixel in one random receptive field and each action in one
+    random movement field, plus uniform noise of relative size ``noise``; ``'uniform'`` draws every
+    entry uniformly. The partition start matters: from a uniform start the fields have no reason
+    to differ and the descent sits at the patch-mean solution for a long time.
+    """
+    if init == 'partition':
+        S = noise * rng.random((n_sensors, n_pixels))
+        S[rng.integers(0, n_sensors, n_pixels), np.arange(n_pixels)] += 1.0
+        M = noise * rng.random((n_actions, n_motors))
+        M[np.arange(n_actions), rng.integers(0, n_motors, n_actions)] += 1.0
+    elif init == 'uniform':
+        S = rng.random((n_sensors, n_pixels))
+        M = rng.random((n_actions, n_motors))
+    else:
+        msg = f"init must be 'partition' or 'uniform', got {init!r}"
+        raise ValueError(msg)
+    S *= s_norm / np.linalg.norm(S)
+    M *= m_norm / np.linalg.norm(M)
+    P = np.zeros((n_motors, n_sensors, n_sensors))
+    return SolverState(S, M, P)
+
+
+# -- the model's pieces ---------------------------------------------------------------------------
+
+def action_predictors(M, P):
+    """``P^a = sum_j M[a, j] P_j`` for every action, shape (Nm, ns, ns)."""
+    return np.einsum('aj,jrt->art', M, P, optimize=True)
+
+
+def code_stats(S, data):
+    """Per-action statistics ``A_a = sum o0 o0^T`` and ``B_a = sum o0 o1^T``, and ``O0``."""
+    ns = S.shape[0]
+    O0 = data.X @ S.T
+    O1 = data.Y @ S.T
+    A = np.zeros((data.n_actions, ns, ns))
+    B = np.zeros((data.n_actions, ns, ns))
+    for a, lo, hi in data.segments():
+        A[a] = O0[lo:hi].T @ O0[lo:hi]
+        B[a] = O0[lo:hi].T @ O1[lo:hi]
+    return A, B
+
+
+def loss_from_stats(G, Pa, A, B, yy):
+    """The objective from the code statistics (no image is touched)."""
+    quad = np.einsum('art,art->', G @ Pa @ A, Pa)
+    lin = np.einsum('art,atr->', Pa, B)
+    return 0.5 * (quad - 2.0 * lin + yy)
+
+
+def _grad_action_predictors(G, Pa, A, B):
+    """dL/dP^a, shape (Nm, ns, ns)."""
+    return G @ Pa @ A - B.transpose(0, 2, 1)
+
+
+def grad_P(P, M, G, A, B):
+    """dL/dP_j = sum_a M[a, j] dL/dP^a, shape (nm, ns, ns)."""
+    dPa = _grad_action_predictors(G, action_predictors(M, P), A, B)
+    return np.einsum('aj,art->jrt', M, dPa, optimize=True)
+
+
+def grad_M(M, P, G, A, B):
+    """dL/dM[a, j] = <dL/dP^a, P_j>, shape (Nm, nm)."""
+    dPa = _grad_action_predictors(G, action_predictors(M, P), A, B)
+    return np.einsum('art,jrt->aj', dPa, P, optimize=True)
+
+
+def predict_codes(S, Pa, X, bounds):
+    """``U = P^a S x`` per row of action-sorted ``X``; returns ``(O0, U)`` of shape (n, ns)."""
+    O0 = X @ S.T
+    U = np.empty_like(O0)
+    for a in range(len(bounds) - 1):
+        lo, hi = bounds[a], bounds[a + 1]
+        if hi > lo:
+            U[lo:hi] = O0[lo:hi] @ Pa[a].T
+    return O0, U
+
+
+def predict_images(S, Pa, X, bounds):
+    """Predicted images ``S^T P^a S x`` for action-sorted ``X``, shape (n, Ns)."""
+    return predict_codes(S, Pa, X, bounds)[1] @ S
+
+
+def loss_and_grad_S(S, Pa, data, with_grad=True):
+    """Objective and its gradient with respect to ``S`` (per-sample form, O(n Ns ns)).
+
+    ``grad = sum_n u_n r_n^T + (P^a^T S r_n) x_n^T`` with ``u = P^a S x``, ``r = S^T u - y``.
+    """
+    O0, U = predict_codes(S, Pa, data.X, data.bounds)
+    R = U @ S
+    R -= data.Y
+    loss = 0.5 * float(np.einsum('ij,ij->', R, R))
+    if not with_grad:
+        return loss, None
+    SR = R @ S.T
+    V = np.empty_like(SR)
+    for a, lo, hi in data.segments():
+        V[lo:hi] = SR[lo:hi] @ Pa[a]
+    # (R^T U)^T rather than U^T R: BLAS is several times faster with the long axis inside.
+    grad = (R.T @ U).T + (data.X.T @ V).T
+    return loss, grad
+
+
+# -- the blocks -----------------------------------------------------------------------------------
+
+def _lambda_max_sym(mat):
+    return float(np.linalg.eigvalsh(mat)[-1])
+
+
+def solve_P(P, M, G, A, B, yy, n_steps, plain=False):
+    """Minimise over ``P >= 0`` with M, S fixed: FISTA with restart, exact Lipschitz step."""
+    nm, ns = P.shape[0], P.shape[1]
+    K = np.einsum('aj,ak,ars->jrks', M, M, A, optimize=True).reshape(nm * ns, nm * ns)
+    lip = _lambda_max_sym(K) * _lambda_max_sym(G)
+    if lip <= 0:
+        return P
+    step = 1.0 / lip
+    return _fista(P, lambda Pm: grad_P(Pm, M, G, A, B), lambda Pm: loss_from_stats(G, action_predictors(M, Pm), A, B, yy),
+                  step, n_steps, plain)
+
+
+def solve_M(M, P, G, A, B, n_steps, plain=False):
+    """Minimise over ``M >= 0`` with P, S fixed; rows decouple, each with its exact step."""
+    GP = G @ P                                           # (nm, ns, ns)
+    C = np.einsum('jrs,ast->ajrt', GP, A, optimize=True)  # G P_j A_a
+    H = np.einsum('ajrt,krt->ajk', C, P, optimize=True)  # (Nm, nm, nm)
+    g = np.einsum('jrt,atr->aj', P, B, optimize=True)    # tr(P_j B_a)
+    lip = np.linalg.eigvalsh(H)[:, -1]
+    active = lip > 1e-12 * max(1.0, float(lip.max(initial=0.0)))
+    if not np.any(active):
+        return M
+    Ha, ga, step = H[active], g[active], 1.0 / lip[active][:, None]
+
+    def grad(Mr):
+        return np.einsum('ajk,ak->aj', Ha, Mr) - ga
+
+    def loss(Mr):
+        return float(0.5 * np.einsum('aj,ajk,ak->', Mr, Ha, Mr) - np.sum(ga * Mr))
+
+    M = M.copy()
+    M[active] = _fista(M[active], grad, loss, step, n_steps, plain)
+    return M
+
+
+def _fista(x, grad, loss, step, n_steps, plain=False):
+    """Projected (accelerated) gradient on ``x >= 0`` for a convex quadratic.
+
+    Restarts the momentum whenever the objective goes up (O'Donoghue and Candes, 2015), which
+    keeps FISTA's speed and makes the sequence monotone in practice. ``plain=True`` takes
+    ``n_steps`` plain projected gradient steps instead.
+    """
+    x = np.maximum(x, 0.0)
+    if plain:
+        for _ in range(n_steps):
+            x = np.maximum(x - step * grad(x), 0.0)
+        return x
+    y, t, f_x = x, 1.0, loss(x)
+    for _ in range(n_steps):
+        x_new = np.maximum(y - step * grad(y), 0.0)
+        f_new = loss(x_new)
+        if f_new > f_x:          # restart: drop the momentum, take a plain step from x
+            x_new = np.maximum(x - step * grad(x), 0.0)
+            f_new = loss(x_new)
+            t = 1.0
+            y = x_new
+        else:
+            t_new = 0.5 * (1.0 + np.sqrt(1.0 + 4.0 * t * t))
+            y = x_new + ((t - 1.0) / t_new) * (x_new - x)
+            t = t_new
+        x, f_x = x_new, f_new
+    return x
+
+
+def step_S(state, Pa, data, n_steps):
+    """Projected gradient steps on ``S >= 0`` with backtracking; returns the final loss.
+
+    Each step starts from twice the last accepted step size and halves it until the
+    sufficient-decrease condition of projected gradient holds, so every step descends.
+    """
+    S = state.S
+    loss, grad = loss_and_grad_S(S, Pa, data)
+    eta = state.eta_S
+    for k in range(n_steps):
+        if k > 0:
+            loss, grad = loss_and_grad_S(S, Pa, data)
+        eta *= 2.0
+        for _ in range(60):
+            S_new = np.maximum(S - eta * grad, 0.0)
+            D = S_new - S
+            loss_new, _ = loss_and_grad_S(S_new, Pa, data, with_grad=False)
+            bound = loss + float(np.sum(grad * D)) + float(np.sum(D * D)) / (2.0 * eta)
+            if loss_new <= bound:
+                break
+            eta *= 0.5
+        else:  # no decrease possible at any step: S is stationary
+            state.eta_S = eta
+            return loss
+        S, loss = S_new, loss_new
+    state.S, state.eta_S = S, eta
+    return loss
+
+
+def minimise_S(state, Pa, data, n_steps):
+    """Bound-constrained L-BFGS (L-BFGS-B) on ``S >= 0``; returns the final loss.
+
+    The S block is quartic and badly conditioned (images share a large mean, so a few directions
+    carry most of the curvature): plain projected gradient crawls there. L-BFGS-B's quasi-Newton
+    model adapts to that curvature, and its line search (strong Wolfe) keeps every step a descent
+    step. ``n_steps`` bounds its iterations.
+    """
+    from scipy.optimize import minimize
+    shape = state.S.shape
+
+    def fun(flat):
+        loss, grad = loss_and_grad_S(flat.reshape(shape), Pa, data)
+        return loss, grad.ravel()
+
+    res = minimize(fun, state.S.ravel(), jac=True, method='L-BFGS-B',
+                   bounds=[(0.0, None)] * state.S.size,
+                   options={'maxiter': n_steps, 'maxcor': 10, 'ftol': 1e-12, 'gtol': 1e-12})
+    state.S = np.maximum(res.x.reshape(shape), 0.0)
+    return float(res.fun)
+
+
+def _normalise_M(state, m_norm):
+    c = np.linalg.norm(state.M) / m_norm
+    if c > 0:
+        state.M /= c
+        state.P *= c
+
+
+def _normalise_S(state, s_norm):
+    c = np.linalg.norm(state.S) / s_norm
+    if c > 0:
+        state.S /= c
+        state.P *= c * c
+
+
+# -- Algorithm 1 ----------------------------------------------------------------------------------
+
+def run(state, data, settings, val_data=None, callback=None, time_budget_s=None):
+    """Run Algorithm 1 from ``state`` until the stopping rule; return ``(best, n_iter, stopped)``.
+
+    Stopping rule: with ``m`` the monitored RMSE (validation if given, else training), stop after
+    iteration ``k`` once ``m_best`` has not improved by a relative ``tol`` for ``patience``
+    consecutive iterations, i.e. ``m_k > m_best * (1 - tol)`` for the last ``patience`` ``k``.
+    The parameters of the best iteration are returned (early stopping).
+    """
+    n_cells = data.X.shape[0] * data.X.shape[1]
+    n_val_cells = None if val_data is None else val_data.X.shape[0] * val_data.X.shape[1]
+    start = time.perf_counter()
+    A, B = code_stats(state.S, data)
+    G = state.S @ state.S.T
+    if not np.any(state.P):
+        state.P = solve_P(state.P + 1e-3, state.M, G, A, B, data.yy, 4 * settings.p_steps,
+                          settings.plain)
+    best = None
+    best_metric, reference, since_best, stopped = np.inf, np.inf, 0, False
+    it = 0
+    for it in range(1, settings.max_iter + 1):
+        state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps, settings.plain)
+        state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps, settings.plain)
+        _normalise_M(state, settings.m_norm)
+        Pa = action_predictors(state.M, state.P)
+        if settings.plain:
+            loss = step_S(state, Pa, data, settings.s_steps)
+        else:
+            loss = minimise_S(state, Pa, data, settings.s_steps)
+        _normalise_S(state, settings.s_norm)
+        A, B = code_stats(state.S, data)
+        G = state.S @ state.S.T
+
+        train_rmse = float(np.sqrt(max(2.0 * loss, 0.0) / n_cells))
+        record = {'iter': it, 'train_rmse': train_rmse,
+                  'time_s': time.perf_counter() - start}
+        metric = train_rmse
+        if val_data is not None:
+            Pa = action_predictors(state.M, state.P)
+            err = predict_images(state.S, Pa, val_data.X, val_data.bounds) - val_data.Y
+            metric = float(np.sqrt(np.einsum('ij,ij->', err, err) / n_val_cells))
+            record['val_rmse'] = metric
+        state.history.append(record)
+        if callback is not None:
+            callback(record)
+        if metric < best_metric:
+            best_metric = metric
+            best = (state.S.copy(), state.M.copy(), state.P.copy(), it)
+        if metric < reference * (1.0 - settings.tol):
+            reference, since_best = metric, 0
+        else:
+            since_best += 1
+            if since_best >= settings.patience:
+                stopped = True
+                break
+        if time_budget_s is not None and record['time_s'] >= time_budget_s:
+            stopped = True
+            break
+    if best is None:
+        best = (state.S.copy(), state.M.copy(), state.P.copy(), it)
+    return best, it, stopped

@@ -1,0 +1,334 @@
+"""The Sensorimotor Network (SNet) estimator, with a scikit-learn-like API."""
+
+import logging
+import math
+import warnings
+
+import numpy as np
+
+from . import _solver
+from .base import PredictorMixin
+from .errors import ConvergenceWarning, ModelFileError
+from .persistence import load_npz, save_npz_atomic
+from .validation import check_images, check_is_fitted, check_random_state, check_triplets
+
+__all__ = ['SNet']
+
+_LOG = logging.getLogger(__name__)
+_KIND = 'snet_ros.SNet'
+_VERSION = 1
+
+
+class SNet(PredictorMixin):
+    """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
+
+    Predicts the image after a move as ``i1' = S^T (sum_j M[q, j] P_j) S i0`` (paper eq. 2-3) and
+    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with Algorithm 1:
+    sequential projected gradient on P, M and S, the Frobenius norms of S and M held fixed.
+    See :mod:`snet_ros.core._solver` for the step rules.
+
+    Parameters
+    ----------
+    n_sensors : int, default=9
+        Number of receptive fields ``ns`` (rows of ``S``).
+    n_motors : int, default=9
+        Number of movement fields ``nm`` (columns of ``M``).
+    n_actions : int, optional
+        Size ``Nm`` of the action space; ``max(actions) + 1`` if None.
+    retina_shape : tuple of int, optional
+        ``(height, width)`` of the retina, kept for drawing maps; square if None and ``Ns`` is a
+        perfect square.
+    max_iter : int, default=500
+        Maximum number of outer iterations (one P, M and S block each).
+    patience : int, default=10
+        Stop once the monitored RMSE has not improved by a relative ``tol`` for this many
+        iterations. The monitored RMSE is the validation RMSE when ``validation`` is given to
+        ``fit``, else the training RMSE. The best iteration's parameters are kept.
+    tol : float, default=1e-4
+        Relative improvement that resets ``patience``.
+    p_steps, m_steps : int, default=30
+        Accelerated projected gradient steps per iteration on the (convex, exactly conditioned)
+        P and M blocks. They cost no image products, so many are cheap.
+    s_steps : int, default=10
+        Iterations of bound-constrained L-BFGS per iteration on S (one line-searched projected
+        gradient step with ``solver='plain'``).
+    s_norm, m_norm : float, optional
+        Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
+        that an average receptive field and an average action's activation have unit norm.
+    init : {'partition', 'uniform'}, default='partition'
+        ``'partition'`` starts from a random partition of pixels among RFs and of actions among
+        MFs, plus ``init_noise``; ``'uniform'`` draws every entry at random.
+    init_noise : float, default=0.01
+    solver : {'fast', 'plain'}, default='fast'
+        ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and iteration
+        (the reference the benchmark compares against).
+    random_state : None, int or numpy.random.Generator, default=0
+    time_budget_s : float, optional
+        Stop after this much wall time (the stopping is reported in ``stopped_``).
+
+    Attributes
+    ----------
+    S_ : ndarray of shape (n_sensors, Ns)
+        Receptive fields (rows), nonnegative.
+    M_ : ndarray of shape (n_actions, n_motors)
+        Movement fields (columns), nonnegative.
+    P_ : ndarray of shape (n_motors, n_sensors, n_sensors)
+        Canonical predictors; ``P_[j][r, t]`` maps input code ``t`` to output code ``r``.
+    n_pixels_, n_actions_ : int
+    n_iter_ : int
+        Iterations run.
+    best_iter_ : int
+        Iteration whose parameters were kept.
+    stopped_ : bool
+        True if the stopping rule (or the time budget) ended the run, False if ``max_iter`` did.
+    history_ : list of dict
+        Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
+    """
+
+    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
+                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=10,
+                 s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
+                 random_state=0, time_budget_s=None):
+        self.n_sensors = n_sensors
+        self.n_motors = n_motors
+        self.n_actions = n_actions
+        self.retina_shape = retina_shape
+        self.max_iter = max_iter
+        self.patience = patience
+        self.tol = tol
+        self.p_steps = p_steps
+        self.m_steps = m_steps
+        self.s_steps = s_steps
+        self.s_norm = s_norm
+        self.m_norm = m_norm
+        self.init = init
+        self.init_noise = init_noise
+        self.solver = solver
+        self.random_state = random_state
+        self.time_budget_s = time_budget_s
+
+    # -- configuration ----------------------------------------------------------------------------
+
+    _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
+                    'tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
+                    'init_noise', 'solver', 'random_state', 'time_budget_s')
+
+    def get_params(self):
+        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+        params = {name: getattr(self, name) for name in self._PARAM_NAMES}
+        if isinstance(params['random_state'], np.random.Generator):
+            params['random_state'] = None
+        if params['retina_shape'] is not None:
+            params['retina_shape'] = [int(v) for v in params['retina_shape']]
+        return params
+
+    def _check_params(self, caller):
+        for name in ('n_sensors', 'n_motors', 'max_iter', 'patience'):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or value < 1:
+                msg = f'{caller}: {name} must be a positive integer, got {value!r}'
+                raise ValueError(msg)
+        for name in ('p_steps', 'm_steps', 's_steps'):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or value < 1:
+                msg = f'{caller}: {name} must be a positive integer, got {value!r}'
+                raise ValueError(msg)
+        if self.solver not in ('fast', 'plain'):
+            msg = f"{caller}: solver must be 'fast' or 'plain', got {self.solver!r}"
+            raise ValueError(msg)
+        if self.init not in ('partition', 'uniform'):
+            msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
+            raise ValueError(msg)
+        if not self.tol >= 0:
+            msg = f'{caller}: tol must be >= 0, got {self.tol!r}'
+            raise ValueError(msg)
+
+    def _settings(self, n_actions):
+        plain = self.solver == 'plain'
+        return _solver.SolverSettings(
+            max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
+            p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
+            s_steps=1 if plain else int(self.s_steps),
+            s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
+            m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain)
+
+    # -- fitting ----------------------------------------------------------------------------------
+
+    def fit(self, I0, I1, actions, validation=None, callback=None):
+        """Fit S, M and P to the triplets ``(I0, I1, actions)``.
+
+        Parameters
+        ----------
+        I0, I1 : array-like of shape (n_triplets, Ns)
+            Images before and after the move.
+        actions : array-like of int of shape (n_triplets,)
+            Action ids in ``[0, n_actions)``.
+        validation : tuple (I0_val, I1_val, actions_val), optional
+            Triplets whose RMSE drives early stopping.
+        callback : callable, optional
+            Called with each iteration's history record (a dict).
+
+        Returns
+        -------
+        self
+        """
+        caller = 'SNet.fit'
+        self._check_params(caller)
+        I0, I1, actions = check_triplets(I0, I1, actions, caller, n_actions=self.n_actions)
+        n_actions = int(self.n_actions or actions.max() + 1)
+        val_data = None
+        if validation is not None:
+            if len(validation) != 3:
+                msg = f'{caller} (validation): expected (I0_val, I1_val, actions_val)'
+                raise ValueError(msg)
+            V0, V1, va = check_triplets(*validation, caller, n_pixels=I0.shape[1],
+                                        n_actions=n_actions, suffix='_val')
+            val_data = _solver.prepare_data(V0, V1, va, n_actions)
+        rng = check_random_state(self.random_state)
+        settings = self._settings(n_actions)
+        data = _solver.prepare_data(I0, I1, actions, n_actions)
+        state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors, rng,
+                                   noise=self.init_noise, init=self.init,
+                                   s_norm=settings.s_norm, m_norm=settings.m_norm)
+        (S, M, P, best_iter), n_iter, stopped = _solver.run(
+            state, data, settings, val_data, callback=callback, time_budget_s=self.time_budget_s)
+        self.S_, self.M_, self.P_ = S, M, P
+        self.n_pixels_, self.n_actions_ = I0.shape[1], n_actions
+        self.n_iter_, self.best_iter_, self.stopped_ = n_iter, best_iter, stopped
+        self.history_ = state.history
+        if not stopped:
+            msg = (f'SNet.fit: stopped at max_iter={self.max_iter} before the validation RMSE '
+                   'levelled off; raise max_iter or patience')
+            warnings.warn(msg, ConvergenceWarning, stacklevel=2)
+        _LOG.debug('SNet.fit: %d iterations, best %d', n_iter, best_iter)
+        return self
+
+    # -- prediction -------------------------------------------------------------------------------
+
+    def _check_predict_input(self, I0, actions, caller):
+        check_is_fitted(self, 'S_', caller)
+        I0 = check_images(I0, 'I0', caller, self.n_pixels_)
+        from .validation import check_actions
+        actions = check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
+        return I0, actions
+
+    def predictors(self, actions=None):
+        """``P^q = sum_j M[q, j] P_j`` for the given action ids (all if None), (n, ns, ns)."""
+        check_is_fitted(self, 'S_', 'SNet.predictors')
+        M = self.M_ if actions is None else self.M_[np.asarray(actions, dtype=np.int64)]
+        return _solver.action_predictors(M, self.P_)
+
+    def predict(self, I0, actions):
+        """Predicted images after the moves.
+
+        Parameters
+        ----------
+        I0 : array-like of shape (n, Ns)
+        actions : array-like of int of shape (n,)
+
+        Returns
+        -------
+        ndarray of shape (n, Ns)
+        """
+        I0, actions = self._check_predict_input(I0, actions, 'SNet.predict')
+        order = np.argsort(actions, kind='stable')
+        bounds = np.concatenate([[0], np.cumsum(np.bincount(actions,
+                                                            minlength=self.n_actions_))])
+        pred_sorted = _solver.predict_images(self.S_, self.predictors(), I0[order], bounds)
+        pred = np.empty_like(pred_sorted)
+        pred[order] = pred_sorted
+        return pred
+
+    def encode(self, I0):
+        """Sensor codes ``o = S i``, shape (n, n_sensors)."""
+        check_is_fitted(self, 'S_', 'SNet.encode')
+        return check_images(I0, 'I0', 'SNet.encode', self.n_pixels_) @ self.S_.T
+
+    # -- inspection -------------------------------------------------------------------------------
+
+    def parameter_counts(self, threshold=1e-3):
+        """Parameter counts of Tables I/II: ``{'all', 'nonzero', 'ge_1e-3'}``.
+
+        ``ge_1e-3`` counts entries with ``abs(value) >= threshold``. Note that S, M and P are
+        only defined up to the gauge fixed by ``s_norm`` and ``m_norm``, so that count depends
+        on those norms.
+        """
+        check_is_fitted(self, 'S_', 'SNet.parameter_counts')
+        values = np.concatenate([self.S_.ravel(), self.M_.ravel(), self.P_.ravel()])
+        return {'all': int(values.size), 'nonzero': int(np.count_nonzero(values)),
+                'ge_1e-3': int(np.count_nonzero(np.abs(values) >= threshold))}
+
+    @property
+    def retina_shape_(self):
+        """``(height, width)`` of the retina."""
+        check_is_fitted(self, 'S_', 'SNet.retina_shape_')
+        if self.retina_shape is not None:
+            return tuple(int(v) for v in self.retina_shape)
+        side = math.isqrt(self.n_pixels_)
+        if side * side != self.n_pixels_:
+            msg = (f'SNet: {self.n_pixels_} pixels is not a square retina; '
+                   'pass retina_shape=(height, width)')
+            raise ValueError(msg)
+        return side, side
+
+    # -- persistence ------------------------------------------------------------------------------
+
+    def save(self, path, extra_arrays=None, extra=None):
+        """Write the fitted model to ``path`` (npz, atomic, no pickle).
+
+        ``extra_arrays`` (dict of ndarray, stored under ``extra/<name>``) and ``extra`` (JSON
+        metadata) let a caller keep what belongs with the model, such as a fitted quantiser.
+        """
+        check_is_fitted(self, 'S_', 'SNet.save')
+        arrays = {'S': self.S_, 'M': self.M_, 'P': self.P_}
+        for name, value in (extra_arrays or {}).items():
+            arrays['extra/' + name] = value
+        meta = {'n_pixels': self.n_pixels_, 'n_actions': self.n_actions_,
+                'n_iter': self.n_iter_, 'best_iter': self.best_iter_,
+                'stopped': bool(self.stopped_), 'history': self.history_,
+                'user': extra or {}}
+        save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=self.get_params(),
+                        extra=meta)
+
+    @classmethod
+    def load(cls, path, with_extras=False):
+        """Read a model written by :meth:`save`.
+
+        Returns the model, or ``(model, extra_arrays, extra)`` if ``with_extras``.
+
+        Raises
+        ------
+        ModelFileError
+            If the file is missing, corrupt, of another kind or version, or its arrays do not
+            have the shapes its config implies.
+        """
+        arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
+        config, info = meta['config'], meta['extra']
+        try:
+            model = cls(**config)
+            n_pixels, n_actions = int(info['n_pixels']), int(info['n_actions'])
+            S, M, P = arrays['S'], arrays['M'], arrays['P']
+        except (KeyError, TypeError) as err:
+            msg = f'{path}: incomplete SNet file ({err})'
+            raise ModelFileError(msg) from err
+        ns, nm = model.n_sensors, model.n_motors
+        expected = {'S': (ns, n_pixels), 'M': (n_actions, nm), 'P': (nm, ns, ns)}
+        for name, arr in (('S', S), ('M', M), ('P', P)):
+            if arr.shape != expected[name]:
+                msg = (f'{path}: array {name} has shape {arr.shape}, expected '
+                       f'{expected[name]} for its config')
+                raise ModelFileError(msg)
+            if not np.all(np.isfinite(arr)) or np.any(arr < 0):
+                msg = f'{path}: array {name} has negative, NaN or infinite entries'
+                raise ModelFileError(msg)
+        model.S_, model.M_, model.P_ = (np.asarray(a, dtype=np.float64) for a in (S, M, P))
+        model.n_pixels_, model.n_actions_ = n_pixels, n_actions
+        model.n_iter_ = int(info.get('n_iter', 0))
+        model.best_iter_ = int(info.get('best_iter', 0))
+        model.stopped_ = bool(info.get('stopped', True))
+        model.history_ = list(info.get('history', []))
+        if not with_extras:
+            return model
+        extras = {key[len('extra/'):]: value for key, value in arrays.items()
+                  if key.startswith('extra/')}
+        return model, extras, info.get('user', {})

@@ -1,0 +1,141 @@
+"""The SNet solver's pieces: gradients, steps, gauge, against independent computations."""
+
+import numpy as np
+import pytest
+
+from snet_ros.core import _solver
+
+
+def _problem(seed=0, n_per=6, n_pixels=16, n_actions=5, ns=4, nm=3):
+    rng = np.random.default_rng(seed)
+    actions = np.repeat(np.arange(n_actions), n_per)
+    X = rng.random((actions.size, n_pixels))
+    Y = rng.random((actions.size, n_pixels))
+    data = _solver.prepare_data(X, Y, actions, n_actions)
+    state = _solver.init_state(n_pixels, n_actions, ns, nm, rng, s_norm=2.0, m_norm=2.0)
+    state.P = rng.random((nm, ns, ns))
+    return data, state, (X, Y, actions)
+
+
+def _direct_loss(S, M, P, X, Y, actions):
+    """1/2 sum_n ||S^T P^{a_n} S x_n - y_n||^2 with an explicit loop over samples."""
+    total = 0.0
+    for x, y, a in zip(X, Y, actions):
+        Pa = np.tensordot(M[a], P, axes=1)
+        total += 0.5 * np.sum((S.T @ Pa @ S @ x - y) ** 2)
+    return total
+
+
+def _finite_difference(f, x, eps=1e-6):
+    grad = np.zeros_like(x)
+    for idx in np.ndindex(x.shape):
+        step = np.zeros_like(x)
+        step[idx] = eps
+        grad[idx] = (f(x + step) - f(x - step)) / (2 * eps)
+    return grad
+
+
+def test_loss_from_statistics_equals_the_per_sample_loss():
+    data, st, (X, Y, actions) = _problem()
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    Pa = _solver.action_predictors(st.M, st.P)
+    direct = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    assert _solver.loss_from_stats(G, Pa, A, B, data.yy) == pytest.approx(direct, rel=1e-10)
+    assert _solver.loss_and_grad_S(st.S, Pa, data)[0] == pytest.approx(direct, rel=1e-10)
+
+
+def test_gradient_of_S_matches_finite_differences():
+    data, st, (X, Y, actions) = _problem(1)
+    Pa = _solver.action_predictors(st.M, st.P)
+    _, grad = _solver.loss_and_grad_S(st.S, Pa, data)
+    numeric = _finite_difference(lambda S: _direct_loss(S, st.M, st.P, X, Y, actions), st.S)
+    np.testing.assert_allclose(grad, numeric, rtol=1e-5, atol=1e-6)
+
+
+def test_gradients_of_P_and_M_match_finite_differences():
+    data, st, (X, Y, actions) = _problem(2)
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    gP = _solver.grad_P(st.P, st.M, G, A, B)
+    gM = _solver.grad_M(st.M, st.P, G, A, B)
+    nP = _finite_difference(lambda P: _direct_loss(st.S, st.M, P, X, Y, actions), st.P)
+    nM = _finite_difference(lambda M: _direct_loss(st.S, M, st.P, X, Y, actions), st.M)
+    np.testing.assert_allclose(gP, nP, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(gM, nM, rtol=1e-5, atol=1e-6)
+
+
+def test_P_lipschitz_constant_is_the_exact_top_curvature():
+    data, st, _ = _problem(3)
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    nm, ns = st.P.shape[:2]
+    K = np.einsum('aj,ak,ars->jrks', st.M, st.M, A).reshape(nm * ns, nm * ns)
+    lip = np.linalg.eigvalsh(K)[-1] * np.linalg.eigvalsh(G)[-1]
+    rng = np.random.default_rng(0)
+    base = _solver.grad_P(np.zeros_like(st.P), st.M, G, A, B)
+    D = rng.standard_normal(st.P.shape)
+    for _ in range(500):   # power iteration on the Hessian, an independent route to lambda_max
+        HD = _solver.grad_P(D, st.M, G, A, B) - base
+        curvature = np.sum(D * HD) / np.sum(D * D)
+        D = HD / np.linalg.norm(HD)
+    assert curvature <= lip * (1 + 1e-9)
+    assert curvature == pytest.approx(lip, rel=1e-3)
+
+
+@pytest.mark.parametrize('block', ['P', 'M', 'S', 'S_plain'])
+def test_each_block_step_descends_and_keeps_parameters_nonnegative(block):
+    data, st, _ = _problem(4)
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    loss0 = _solver.loss_from_stats(G, _solver.action_predictors(st.M, st.P), A, B, data.yy)
+    if block == 'P':
+        st.P = _solver.solve_P(st.P, st.M, G, A, B, data.yy, 20)
+    elif block == 'M':
+        st.M = _solver.solve_M(st.M, st.P, G, A, B, 20)
+    elif block == 'S':
+        _solver.minimise_S(st, _solver.action_predictors(st.M, st.P), data, 5)
+    else:
+        _solver.step_S(st, _solver.action_predictors(st.M, st.P), data, 5)
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    loss1 = _solver.loss_from_stats(G, _solver.action_predictors(st.M, st.P), A, B, data.yy)
+    assert loss1 < loss0
+    for arr in (st.S, st.M, st.P):
+        assert np.all(arr >= 0)
+
+
+def test_norm_rescaling_leaves_the_loss_unchanged():
+    data, st, (X, Y, actions) = _problem(5)
+    before = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    st.S *= 3.7
+    st.M *= 0.3
+    _solver._normalise_S(st, 2.0)
+    _solver._normalise_M(st, 2.0)
+    assert np.linalg.norm(st.S) == pytest.approx(2.0)
+    assert np.linalg.norm(st.M) == pytest.approx(2.0)
+    # The scaled S and M changed the loss; the normalisation must restore exactly the old
+    # predictions only if P compensates, which we check against a fresh, unscaled copy.
+    data2, st2, _ = _problem(5)
+    ref = _direct_loss(st2.S, st2.M, st2.P, X, Y, actions)
+    assert before == pytest.approx(ref)
+    S, M, P = st.S.copy(), st.M.copy(), st.P.copy()
+    st.S *= 5.0
+    st.P /= 25.0
+    st.M *= 0.5
+    st.P *= 2.0
+    mid = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    _solver._normalise_S(st, 2.0)
+    _solver._normalise_M(st, 2.0)
+    after = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    assert after == pytest.approx(mid, rel=1e-10)
+    np.testing.assert_allclose(st.S, S)
+    np.testing.assert_allclose(st.M, M)
+    np.testing.assert_allclose(st.P, P)
+
+
+def test_partition_start_puts_each_pixel_in_one_field():
+    rng = np.random.default_rng(0)
+    st = _solver.init_state(225, 81, 9, 9, rng, noise=0.0, s_norm=3.0, m_norm=9.0)
+    assert np.all(np.count_nonzero(st.S, axis=0) == 1)
+    assert np.all(np.count_nonzero(st.M, axis=1) == 1)
