@@ -257,7 +257,7 @@ class _ReferencePredictor(PredictorMixin):
 
     def parameter_counts(self, threshold=1e-3):
         """No learnt parameters: ``{'all': 0, 'nonzero': 0, 'ge_1e-3': 0}``."""
-        return {'all': 0, 'nonzero': 0, f'ge_{threshold:g}': 0}
+        return {'all': 0, 'nonzero': 0, 'ge_1e-3': 0}
 
 
 class IdentityPredictor(_ReferencePredictor):
@@ -337,12 +337,12 @@ class _NNet(PredictorMixin):
         -------
         dict
             ``{'all': int, 'nonzero': int, 'ge_1e-3': int}``; "ge" counts
-            ``abs(value) >= threshold`` (the key carries the threshold).
+            ``abs(value) >= threshold`` (the key keeps its name for any threshold).
         """
         check_is_fitted(self, 'W1_', f'{type(self).__name__}.parameter_counts')
         w = np.concatenate([self.W1_.ravel(), self.W2_.ravel()])
         return {'all': int(w.size), 'nonzero': int(np.count_nonzero(w)),
-                f'ge_{threshold:g}': int(np.count_nonzero(np.abs(w) >= threshold))}
+                'ge_1e-3': int(np.count_nonzero(np.abs(w) >= threshold))}
 
     def _config(self):
         return {k: v for k, v in vars(self).items() if not k.endswith('_')}
@@ -471,6 +471,9 @@ class TanhNNet(_NNet):
         'linear': the LinearNNet optimum with hidden pre-activations scaled to std 0.3 (tanh's
         near-linear regime) and the output layer refit by least squares, so training starts
         essentially at the linear network's error. 'random': Glorot-uniform weights.
+        The linear start is a near-stationary point of the tanh loss, which L-BFGS barely
+        leaves: on simulated ExpXY/ExpRZ data it ends at the linear net's error, while
+        'random' reaches a marginally lower validation error in a few hundred iterations.
 
     Attributes
     ----------

@@ -55,7 +55,12 @@ def test_linear_nnet_has_the_papers_parameter_count():
     est = LinearNNet(n_hidden=9).fit(I0, I1, actions)
     assert est.W1_.shape == (225 + 81 + 1, 9)
     assert est.W2_.shape == (10, 225)
-    assert est.parameter_counts()['all'] == 5013
+    counts = est.parameter_counts()
+    assert counts['all'] == 5013
+    assert counts['nonzero'] <= 5013
+    assert est.parameter_counts(threshold=0.0)['ge_1e-3'] == 5013
+    w = np.abs(np.concatenate([est.W1_.ravel(), est.W2_.ravel()]))
+    assert counts['ge_1e-3'] == np.count_nonzero(w >= 1e-3)
     assert est.n_iter_ == 0
 
 
@@ -227,7 +232,7 @@ def test_identity_predictor_returns_i0():
     I0, I1, actions = _shift_data()
     est = IdentityPredictor().fit(I0, I1, actions)
     np.testing.assert_array_equal(est.predict(I0, actions), I0)
-    assert est.parameter_counts() == {'all': 0, 'nonzero': 0, 'ge_0.001': 0}
+    assert est.parameter_counts() == {'all': 0, 'nonzero': 0, 'ge_1e-3': 0}
 
 
 def test_patch_mean_predictor_broadcasts_the_mean():
@@ -334,3 +339,16 @@ def test_load_raises_on_the_other_kind(tmp_path):
     LinearNNet(n_hidden=2).fit(I0, I1, actions).save(tmp_path / 'lin.npz')
     with pytest.raises(ModelFileError, match='snet_ros.LinearNNet'):
         TanhNNet.load(tmp_path / 'lin.npz')
+
+
+def test_linear_nnet_beats_the_references_on_simulated_xy_splits():
+    protocols = pytest.importorskip('snet_ros.sim.protocols')
+    environments = pytest.importorskip('snet_ros.sim.environments')
+    env = environments.make_environment('texture', size=256, random_state=0)
+    train, val, test = protocols.make_splits(env, 'xy', n_per_action=30, random_state=0)
+    data = (train.I0, train.I1, train.actions)
+    held_out = (test.I0, test.I1, test.actions)
+    lin = LinearNNet().fit(*data, validation=(val.I0, val.I1, val.actions))
+    assert lin.W1_.shape == (225 + 81 + 1, 9)
+    assert lin.rmse(*held_out) < IdentityPredictor().fit(*data).rmse(*held_out)
+    assert lin.rmse(*held_out) < PatchMeanPredictor().fit(*data).rmse(*held_out)
