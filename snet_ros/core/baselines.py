@@ -70,25 +70,31 @@ def _fit_linear_nnet(I0, I1, actions, n_actions, n_hidden):
     hidden units are the centred fitted values' principal components.
     """
     n, n_pixels = I0.shape
-    counts = np.bincount(actions, minlength=n_actions).astype(np.float64)
+    counts = np.bincount(actions, minlength=n_actions)
     seen = counts > 0
-    onehot_t = np.zeros((n_actions, n))
-    onehot_t[actions, np.arange(n)] = 1.0
-    sum0 = onehot_t @ I0
-    sum1 = onehot_t @ I1
-    mean0 = np.zeros_like(sum0)
-    mean1 = np.zeros_like(sum1)
-    mean0[seen] = sum0[seen] / counts[seen, None]
-    mean1[seen] = sum1[seen] / counts[seen, None]
-    B = scipy.linalg.lstsq(I0 - mean0[actions], I1 - mean1[actions], lapack_driver='gelsd',
-                           check_finite=False)[0]
+    order = np.argsort(actions, kind='stable')
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])[seen]
+    mean0 = np.zeros((n_actions, n_pixels))
+    mean1 = np.zeros((n_actions, n_pixels))
+    mean0[seen] = np.add.reduceat(I0[order], starts, axis=0) / counts[seen, None]
+    mean1[seen] = np.add.reduceat(I1[order], starts, axis=0) / counts[seen, None]
+    # OLS of the within-action centred data through a thin QR, U = Q R: the solutions of
+    # min ||U B - Y_w|| are those of min ||R B - Q^T Y_w||, so the min-norm lstsq on the small
+    # R gives the min-norm OLS even when U is rank deficient, and the fitted values' Gram
+    # matrix is (R B)^T (R B) without forming U B.
+    Q, R = scipy.linalg.qr(I0 - mean0[actions], mode='economic', check_finite=False)
+    QtY = Q.T @ (I1 - mean1[actions])
+    B = scipy.linalg.lstsq(R, QtY, lapack_driver='gelsd', check_finite=False)[0]
     y_mean = I1.mean(axis=0)
     offsets = np.empty((n_actions, n_pixels))
     offsets[seen] = mean1[seen] - mean0[seen] @ B
     offsets[~seen] = y_mean - I0.mean(axis=0) @ B
-    fitted_c = I0 @ B + offsets[actions] - y_mean
-    # top principal directions of the centred fitted values (eigh of the small Gram matrix)
-    eigval, eigvec = np.linalg.eigh(fitted_c.T @ fitted_c)
+    # centred fitted values: within part U B plus the between part mean1[a] - y_mean; the
+    # within part sums to zero over each action, so the two are orthogonal
+    RB = R @ B
+    between = mean1[seen] - y_mean
+    gram = RB.T @ RB + (between * counts[seen, None]).T @ between
+    eigval, eigvec = np.linalg.eigh(gram)
     k = min(n_hidden, n_pixels)
     V = np.zeros((n_pixels, n_hidden))
     V[:, :k] = eigvec[:, ::-1][:, :k]

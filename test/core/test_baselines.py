@@ -352,3 +352,19 @@ def test_linear_nnet_beats_the_references_on_simulated_xy_splits():
     assert lin.W1_.shape == (225 + 81 + 1, 9)
     assert lin.rmse(*held_out) < IdentityPredictor().fit(*data).rmse(*held_out)
     assert lin.rmse(*held_out) < PatchMeanPredictor().fit(*data).rmse(*held_out)
+
+
+def test_linear_nnet_handles_collinear_pixels_like_lstsq():
+    I0, I1, actions = _shift_data()
+    I0 = np.hstack([I0[:, :-1], I0[:, :1]])  # last pixel duplicates the first
+    est = LinearNNet(n_hidden=I0.shape[1]).fit(I0, I1, actions)
+    Z = np.hstack([I0, np.eye(9)[actions], np.ones((len(I0), 1))])
+    coef = np.linalg.lstsq(Z, I1, rcond=None)[0]
+    np.testing.assert_allclose(est.predict(I0, actions), Z @ coef, atol=1e-9)
+
+
+def test_linear_nnet_predicts_finite_images_for_actions_absent_from_training():
+    I0, I1, actions = _shift_data()
+    est = LinearNNet(n_hidden=3, n_actions=12).fit(I0, I1, actions)
+    assert est.W1_.shape == (I0.shape[1] + 12 + 1, 3)
+    assert np.all(np.isfinite(est.predict(I0, np.full(len(I0), 11))))
