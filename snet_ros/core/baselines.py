@@ -464,16 +464,19 @@ class TanhNNet(_NNet):
     n_hidden : int, default=9
     n_actions : int, default=None
         Number of actions Nm; None -> ``actions.max() + 1`` at fit.
-    max_iter : int, default=2000
+    max_iter : int, default=3000
         Total L-BFGS-B iterations.
     tol : float, default=1e-7
-    patience : int, default=5
-        Chunks without validation improvement before stopping.
+    patience : int, default=25
+        Chunks without validation improvement before stopping. The validation RMSE of this
+        net has long flat stretches (on ExpXY it sat still from about iteration 260 to 460,
+        then fell again), so a short patience stops a tanh net that is still learning and
+        makes it a weak baseline.
     check_every : int, default=20
         L-BFGS-B iterations per chunk (between validation checks).
     random_state : None, int or numpy.random.Generator, default=0
         Used by ``init='random'``.
-    init : {'linear', 'random'}, default='linear'
+    init : {'linear', 'random'}, default='random'
         'linear': the LinearNNet optimum with hidden pre-activations scaled to std 0.3 (tanh's
         near-linear regime) and the output layer refit by least squares, so training starts
         essentially at the linear network's error. 'random': Glorot-uniform weights.
@@ -497,8 +500,8 @@ class TanhNNet(_NNet):
     _activation = 'tanh'
     _kind = 'snet_ros.TanhNNet'
 
-    def __init__(self, n_hidden=9, n_actions=None, max_iter=2000, tol=1e-7, patience=5,
-                 check_every=20, random_state=0, init='linear'):
+    def __init__(self, n_hidden=9, n_actions=None, max_iter=3000, tol=1e-7, patience=25,
+                 check_every=20, random_state=0, init='random'):
         self.n_hidden = n_hidden
         self.n_actions = n_actions
         self.max_iter = max_iter

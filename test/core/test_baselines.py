@@ -169,7 +169,7 @@ def test_tanh_nnet_linear_init_starts_near_the_linear_optimum():
     lin = LinearNNet(n_hidden=3).fit(I0, I1, actions)
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', ConvergenceWarning)
-        est = TanhNNet(n_hidden=3, max_iter=300).fit(I0, I1, actions)
+        est = TanhNNet(n_hidden=3, max_iter=300, init='linear').fit(I0, I1, actions)
     start = est.history_[0]['train_rmse']
     assert start <= lin.history_[0]['train_rmse'] * 1.05
     assert est.rmse(I0, I1, actions) <= lin.rmse(I0, I1, actions) * (1 + 1e-9)
