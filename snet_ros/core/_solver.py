@@ -45,29 +45,57 @@ __all__ = ['SolverData', 'SolverState', 'SolverSettings', 'prepare_data', 'init_
 
 @dataclass
 class SolverData:
-    """Triplets sorted by action, so each action's samples are one contiguous segment.
+    """Triplets sorted by action and stacked as ``Z = [X; Y] - mean``, for the S block's products.
+
+    Only two products of the images are needed per evaluation of the S loss and gradient: the
+    codes ``[O0; O1] = Z S^T`` and the back-projection ``C^T Z`` (see :func:`loss_and_grad_S`).
+    Stacking ``X`` and ``Y`` makes each a single tall BLAS call. The images are centred on their
+    mean pixel values first; the mean's share is added back exactly in float64
+    (``Z S^T = Zc S^T + 1 (S mean)^T``), so the large common mean never goes through the
+    low-precision product. That keeps float32 storage (half the memory and about twice the BLAS
+    speed) accurate to ~1e-7 relative on the codes.
 
     Attributes
     ----------
-    X, Y : ndarray of shape (n, Ns)
-        Images before and after the move, rows grouped by action.
+    Z : ndarray of shape (2 n, Ns), dtype ``dtype``
+        Centred ``X`` (rows ``:n``) over centred ``Y`` (rows ``n:``), rows grouped by action.
+    mean : ndarray of float64 of shape (Ns,)
+        The pixel means removed from ``Z``.
     bounds : ndarray of int of shape (n_actions + 1,)
-        Action ``a`` owns rows ``bounds[a]:bounds[a + 1]``.
+        Action ``a`` owns rows ``bounds[a]:bounds[a + 1]`` of ``X`` and of ``Y``.
     order : ndarray of int of shape (n,)
         ``X = I0[order]``.
     yy : float
         ``sum(Y ** 2)``, the constant term of the loss.
     """
 
-    X: np.ndarray
-    Y: np.ndarray
+    Z: np.ndarray
+    mean: np.ndarray
     bounds: np.ndarray
     order: np.ndarray
     yy: float
 
     @property
+    def n_samples(self):
+        return self.Z.shape[0] // 2
+
+    @property
+    def n_pixels(self):
+        return self.Z.shape[1]
+
+    @property
     def n_actions(self):
         return len(self.bounds) - 1
+
+    @property
+    def X(self):
+        """Action-sorted ``I0`` in float64, shape (n, Ns) (a new array)."""
+        return self.Z[:self.n_samples].astype(np.float64) + self.mean
+
+    @property
+    def Y(self):
+        """Action-sorted ``I1`` in float64, shape (n, Ns) (a new array)."""
+        return self.Z[self.n_samples:].astype(np.float64) + self.mean
 
     def segments(self):
         """Yield ``(a, start, stop)`` for every action that has samples."""
@@ -75,15 +103,42 @@ class SolverData:
         for a in np.flatnonzero(b[1:] > b[:-1]):
             yield int(a), int(b[a]), int(b[a + 1])
 
+    def codes(self, S):
+        """``(O0, O1) = (X S^T, Y S^T)`` in float64, each of shape (n, ns); one product."""
+        O = self.Z @ S.T.astype(self.Z.dtype)
+        O = O.astype(np.float64, copy=False)
+        O += S @ self.mean
+        n = self.n_samples
+        return O[:n], O[n:]
 
-def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
-    """Sort triplets by action; see :class:`SolverData`."""
+    def back_project(self, C):
+        """``C^T [X; Y]`` for ``C`` of shape (2 n, ns), in float64, shape (ns, Ns); one product.
+
+        ``C.T @ Z`` keeps the long axis inside the BLAS call (``(Z^T C)^T`` was not faster and
+        ``U^T R`` with a transposed right factor was several times slower).
+        """
+        out = (C.T.astype(self.Z.dtype) @ self.Z).astype(np.float64, copy=False)
+        out += np.outer(C.sum(axis=0), self.mean)
+        return out
+
+
+def prepare_data(I0, I1, actions, n_actions, dtype=np.float32):
+    """Sort triplets by action, centre and stack them; see :class:`SolverData`.
+
+    ``dtype`` is the storage and product precision of the images (float32 by default; all
+    reductions over samples, the codes and the losses are float64).
+    """
     order = np.argsort(actions, kind='stable')
     counts = np.bincount(actions, minlength=n_actions)
     bounds = np.concatenate([[0], np.cumsum(counts)])
-    X = np.ascontiguousarray(I0[order], dtype=dtype)
-    Y = np.ascontiguousarray(I1[order], dtype=dtype)
-    return SolverData(X, Y, bounds, order, float(np.sum(Y * Y)))
+    n, n_pixels = I0.shape
+    I0 = np.asarray(I0, dtype=np.float64)
+    I1 = np.asarray(I1, dtype=np.float64)
+    mean = 0.5 * (I0.mean(axis=0) + I1.mean(axis=0))
+    Z = np.empty((2 * n, n_pixels), dtype=dtype)
+    np.subtract(I0[order], mean, out=Z[:n], casting='same_kind')
+    np.subtract(I1[order], mean, out=Z[n:], casting='same_kind')
+    return SolverData(Z, mean, bounds, order, float(np.einsum('ij,ij->', I1, I1)))
 
 
 @dataclass
@@ -145,17 +200,38 @@ def action_predictors(M, P):
     return np.einsum('aj,jrt->art', M, P, optimize=True)
 
 
-def code_stats(S, data):
-    """Per-action statistics ``A_a = sum o0 o0^T`` and ``B_a = sum o0 o1^T``, and ``O0``."""
-    ns = S.shape[0]
-    O0 = data.X @ S.T
-    O1 = data.Y @ S.T
+def _per_action(O, Pa, bounds, transpose):
+    """Row ``n`` of ``O`` times ``P^{a_n}^T`` (``transpose=True``) or ``P^{a_n}``, shape (n, ns).
+
+    Equal-sized action segments (the simulated protocols) go through one batched matmul; any
+    other layout loops over the segments.
+    """
+    counts = np.diff(bounds)
+    mats = Pa.transpose(0, 2, 1) if transpose else Pa
+    if counts.size and np.all(counts == counts[0]):
+        ns = O.shape[1]
+        return np.matmul(O.reshape(counts.size, counts[0], ns), mats).reshape(O.shape)
+    out = np.empty_like(O)
+    for a in np.flatnonzero(counts):
+        lo, hi = bounds[a], bounds[a + 1]
+        out[lo:hi] = O[lo:hi] @ mats[a]
+    return out
+
+
+def stats_from_codes(O0, O1, data):
+    """Per-action ``A_a = sum o0 o0^T`` and ``B_a = sum o0 o1^T``, each (Nm, ns, ns)."""
+    ns = O0.shape[1]
     A = np.zeros((data.n_actions, ns, ns))
     B = np.zeros((data.n_actions, ns, ns))
     for a, lo, hi in data.segments():
         A[a] = O0[lo:hi].T @ O0[lo:hi]
         B[a] = O0[lo:hi].T @ O1[lo:hi]
     return A, B
+
+
+def code_stats(S, data):
+    """Per-action statistics ``A_a = sum o0 o0^T`` and ``B_a = sum o0 o1^T``."""
+    return stats_from_codes(*data.codes(S), data)
 
 
 def loss_from_stats(G, Pa, A, B, yy):
@@ -198,23 +274,44 @@ def predict_images(S, Pa, X, bounds):
     return predict_codes(S, Pa, X, bounds)[1] @ S
 
 
-def loss_and_grad_S(S, Pa, data, with_grad=True):
-    """Objective and its gradient with respect to ``S`` (per-sample form, O(n Ns ns)).
+def loss_from_codes(O0, O1, Pa, G, data):
+    """The loss from the codes: ``1/2 sum_n (u^T G u - 2 u^T o1) + 1/2 ||Y||^2``, ``u = P^a o0``.
 
-    ``grad = sum_n u_n r_n^T + (P^a^T S r_n) x_n^T`` with ``u = P^a S x``, ``r = S^T u - y``.
+    Returns ``(loss, U, UG)`` so that the gradient can reuse the pieces.
     """
-    O0, U = predict_codes(S, Pa, data.X, data.bounds)
-    R = U @ S
-    R -= data.Y
-    loss = 0.5 * float(np.einsum('ij,ij->', R, R))
+    U = _per_action(O0, Pa, data.bounds, transpose=True)
+    UG = U @ G
+    quad = float(np.einsum('ij,ij->', UG, U))
+    lin = float(np.einsum('ij,ij->', U, O1))
+    return 0.5 * (quad - 2.0 * lin + data.yy), U, UG
+
+
+def loss_and_grad_S(S, Pa, data, with_grad=True):
+    """Objective and its gradient with respect to ``S``, from two image products.
+
+    With ``u = P^a S x``, ``r = S^T u - y`` and ``G = S S^T``, expand the residual instead of
+    forming it (it is n x Ns, the codes are n x ns)::
+
+        L      = 1/2 sum_n u^T G u - 2 u^T (S y) + y^T y
+        dL/dS  = sum_n u r^T + (P^a^T S r) x^T
+               = (U^T U) S + V^T X - U^T Y,     v = P^a^T (G u - S y),
+
+    so one product gives the codes ``[S X^T; S Y^T]`` and one gives ``[V; -U]^T [X; Y]``: two
+    tall (2n x Ns) x (Ns x ns) products per evaluation instead of five n x Ns x ns products and
+    three n x Ns temporaries of the residual form. Cost per evaluation ``4 n Ns ns`` multiply-adds
+    plus ``O(n ns^2)``.
+    """
+    O0, O1 = data.codes(S)
+    G = S @ S.T
+    loss, U, UG = loss_from_codes(O0, O1, Pa, G, data)
     if not with_grad:
         return loss, None
-    SR = R @ S.T
-    V = np.empty_like(SR)
-    for a, lo, hi in data.segments():
-        V[lo:hi] = SR[lo:hi] @ Pa[a]
-    # (R^T U)^T rather than U^T R: BLAS is several times faster with the long axis inside.
-    grad = (R.T @ U).T + (data.X.T @ V).T
+    UG -= O1                                        # S r_n, row-wise
+    C = np.empty((2 * U.shape[0], U.shape[1]))
+    C[:U.shape[0]] = _per_action(UG, Pa, data.bounds, transpose=False)
+    np.negative(U, out=C[U.shape[0]:])
+    grad = data.back_project(C)
+    grad += (U.T @ U) @ S
     return loss, grad
 
 
@@ -353,6 +450,13 @@ def _normalise_S(state, s_norm):
         state.P *= c * c
 
 
+def validation_rmse(S, Pa, data):
+    """RMSE (eq. 4) of the model on ``data``, from its codes (one image product)."""
+    O0, O1 = data.codes(S)
+    loss = loss_from_codes(O0, O1, Pa, S @ S.T, data)[0]
+    return float(np.sqrt(max(2.0 * loss, 0.0) / (data.n_samples * data.n_pixels)))
+
+
 # -- Algorithm 1 ----------------------------------------------------------------------------------
 
 def run(state, data, settings, val_data=None, callback=None, time_budget_s=None):
@@ -363,8 +467,7 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
     consecutive iterations, i.e. ``m_k > m_best * (1 - tol)`` for the last ``patience`` ``k``.
     The parameters of the best iteration are returned (early stopping).
     """
-    n_cells = data.X.shape[0] * data.X.shape[1]
-    n_val_cells = None if val_data is None else val_data.X.shape[0] * val_data.X.shape[1]
+    n_cells = data.n_samples * data.n_pixels
     start = time.perf_counter()
     A, B = code_stats(state.S, data)
     G = state.S @ state.S.T
@@ -392,9 +495,7 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
                   'time_s': time.perf_counter() - start}
         metric = train_rmse
         if val_data is not None:
-            Pa = action_predictors(state.M, state.P)
-            err = predict_images(state.S, Pa, val_data.X, val_data.bounds) - val_data.Y
-            metric = float(np.sqrt(np.einsum('ij,ij->', err, err) / n_val_cells))
+            metric = validation_rmse(state.S, action_predictors(state.M, state.P), val_data)
             record['val_rmse'] = metric
         state.history.append(record)
         if callback is not None:

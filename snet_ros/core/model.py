@@ -183,7 +183,7 @@ class SNet(PredictorMixin):
                 raise ValueError(msg)
             V0, V1, va = check_triplets(*validation, caller, n_pixels=I0.shape[1],
                                         n_actions=n_actions, suffix='_val')
-            val_data = _solver.prepare_data(V0, V1, va, n_actions)
+            val_data = _solver.prepare_data(V0, V1, va, n_actions, dtype=np.float64)
         rng = check_random_state(self.random_state)
         settings = self._settings(n_actions)
         data = _solver.prepare_data(I0, I1, actions, n_actions)

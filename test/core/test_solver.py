@@ -11,7 +11,7 @@ def _problem(seed=0, n_per=6, n_pixels=16, n_actions=5, ns=4, nm=3):
     actions = np.repeat(np.arange(n_actions), n_per)
     X = rng.random((actions.size, n_pixels))
     Y = rng.random((actions.size, n_pixels))
-    data = _solver.prepare_data(X, Y, actions, n_actions)
+    data = _solver.prepare_data(X, Y, actions, n_actions, dtype=np.float64)
     state = _solver.init_state(n_pixels, n_actions, ns, nm, rng, s_norm=2.0, m_norm=2.0)
     state.P = rng.random((nm, ns, ns))
     return data, state, (X, Y, actions)
