@@ -1,0 +1,101 @@
+"""Train / validation / test split of a replayed recording: contiguous time blocks, purged."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from snet_ros.core.validation import check_random_state
+
+__all__ = ['MIN_TRIPLETS_TO_SPLIT', 'Split', 'split_blocks']
+
+MIN_TRIPLETS_TO_SPLIT = 10
+
+
+@dataclass
+class Split:
+    """Index arrays into the triplets (time order) and how they were chosen.
+
+    Attributes
+    ----------
+    train, val, test : ndarray of int64
+    purged : ndarray of int64
+        Triplets in no set: the first of each block that follows a block of another set.
+    blocks : list of str
+        The set of each block in time order (``'train'``, ``'val'``, ``'test'``).
+    note : str
+    """
+
+    train: np.ndarray
+    val: np.ndarray
+    test: np.ndarray
+    purged: np.ndarray
+    blocks: list
+    note: str
+
+    def as_dict(self):
+        """Counts and the block layout, for the report."""
+        return {'method': 'contiguous time blocks, purged at boundaries',
+                'n_train': int(self.train.size), 'n_val': int(self.val.size),
+                'n_test': int(self.test.size), 'n_purged': int(self.purged.size),
+                'blocks': list(self.blocks), 'note': self.note}
+
+
+def split_blocks(n, n_blocks=10, val_fraction=0.1, test_fraction=0.2, random_state=0):
+    """Split ``n`` time-ordered triplets into train / val / test by contiguous blocks.
+
+    Consecutive triplets of a recording are nearly the same (triplet ``k`` starts from the
+    frame triplet ``k - 1`` ends on), so a random split would test on near-copies of training
+    data. Instead the triplets are cut into ``n_blocks`` contiguous blocks of (almost) equal
+    size; a seeded permutation gives ``round(test_fraction * n_blocks)`` (at least 1) blocks to
+    test, ``round(val_fraction * n_blocks)`` (at least 1 if ``val_fraction > 0``) to
+    validation, the rest to training. The first triplet of a block that follows a block of
+    another set is dropped ("purged"), so no frame appears in two sets.
+
+    With fewer than :data:`MIN_TRIPLETS_TO_SPLIT` triplets everything is training data and
+    val / test are empty (the report then has no test RMSE).
+
+    Parameters
+    ----------
+    n : int
+    n_blocks : int, default=10
+        Capped at ``n // 3`` so each block keeps a couple of triplets after purging.
+    val_fraction, test_fraction : float, default=0.1, 0.2
+    random_state : None, int or numpy.random.Generator, default=0
+
+    Returns
+    -------
+    Split
+    """
+    n = int(n)
+    empty = np.zeros(0, dtype=np.int64)
+    if n < MIN_TRIPLETS_TO_SPLIT:
+        note = (f'only {n} triplets (< {MIN_TRIPLETS_TO_SPLIT}): all used for training, '
+                'no validation or test set')
+        return Split(np.arange(n, dtype=np.int64), empty, empty, empty, ['train'], note)
+    if not (0 <= val_fraction < 1 and 0 < test_fraction < 1 and val_fraction + test_fraction < 1):
+        msg = (f'split_blocks: need 0 <= val_fraction, 0 < test_fraction and their sum < 1, '
+               f'got {val_fraction} and {test_fraction}')
+        raise ValueError(msg)
+    k = max(3, min(int(n_blocks), n // 3))
+    n_test = max(1, int(round(test_fraction * k)))
+    n_val = max(1, int(round(val_fraction * k))) if val_fraction > 0 else 0
+    if n_test + n_val >= k:
+        n_val = max(0, k - n_test - 1)
+    rng = check_random_state(random_state)
+    order = rng.permutation(k)
+    labels = np.array(['train'] * k, dtype=object)
+    labels[order[:n_test]] = 'test'
+    labels[order[n_test:n_test + n_val]] = 'val'
+    sets = {'train': [], 'val': [], 'test': []}
+    purged = []
+    for b, idx in enumerate(np.array_split(np.arange(n, dtype=np.int64), k)):
+        if b > 0 and labels[b] != labels[b - 1] and idx.size:
+            purged.append(idx[:1])
+            idx = idx[1:]
+        sets[labels[b]].append(idx)
+    cat = [np.concatenate(v) if v else empty for v in (sets['train'], sets['val'],
+                                                        sets['test'])]
+    purged = np.concatenate(purged) if purged else empty
+    note = (f'{k} contiguous blocks: {k - n_test - n_val} train, {n_val} val, {n_test} test '
+            f'(seeded permutation); {purged.size} boundary triplets purged')
+    return Split(cat[0], cat[1], cat[2], purged, [str(v) for v in labels], note)

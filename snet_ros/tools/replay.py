@@ -1,0 +1,551 @@
+"""Replay a recorded flight into triplets, trained SNets and baselines, and a report.
+
+Usage::
+
+    replay PATH [--image-topic T] [--odom-topic T] [--dt 0.5] [--retina 15] [--bins 4]
+           [--frame world|body] [--sensors 9 16] [--motors 9] [--out DIR] [--json] [--seed 0]
+           [--pose-frame ned|enu] [--rate-hz HZ] [--max-iter N] ...
+
+(also ``ros2 run snet_ros replay`` and ``snet-replay``; ROS arguments are stripped with
+``rclpy.utilities.remove_ros_args`` when rclpy is importable).
+
+Pipeline
+--------
+1. :func:`snet_ros.io.recordings.open_recording` streams frames and poses out of a ROS 1 bag,
+   a ROS 2 bag (sqlite3 / mcap), a CSV log or an image folder with a pose file.
+2. :func:`snet_ros.io.triplet_builder.build_triplets` pairs frames ``--dt`` apart, resizes them
+   to the retina, interpolates the poses at both frame times and quantises ``(dx, dy, dz,
+   dyaw)`` with ``--bins`` 1-D k-means bins per axis (the collector's code, not a copy).
+3. :func:`snet_ros.tools._replay_split.split_blocks` splits the time-ordered triplets into
+   contiguous blocks for train / validation / test, purging the boundary triplets.
+4. SNet with each ``--sensors`` count (paper IV-G: 9 and 16) and the baselines (linear and
+   tanh NNet, identity, patch mean) are fitted; SNet and the tanh net stop early on the
+   validation set.
+5. Everything is written into a temporary folder beside ``--out`` which is then renamed to
+   ``--out``: a failed run leaves no half-written output.
+
+Output files
+------------
+``model.npz``: the SNet with the lowest validation RMSE (training RMSE without a validation
+set), with the fitted quantiser embedded (``extra_arrays['quantiser_npz']``, the bytes of a
+:meth:`MotionQuantiser.save` file; read both with :func:`load_replay_model`);
+``model_<k>.npz`` for every SNet; ``quantiser.npz``; ``triplets.npz``; ``report.json``;
+``rf_map_<k>.png``, ``mf_map_<k>.png``; ``rmse_map_<model>.png`` (per-pixel test RMSE, one
+colour scale for all models).
+
+Exit codes: 0 success, 2 bad input (one line on stderr naming the file and the problem),
+1 an unexpected internal error, 130 interrupted.
+"""
+
+import argparse
+import json
+import math
+import os
+from pathlib import Path
+import shutil
+import sys
+import tempfile
+import time
+import warnings
+
+import numpy as np
+
+__all__ = ['ReplayError', 'build_parser', 'load_replay_model', 'main', 'replay']
+
+
+class ReplayError(Exception):
+    """Bad input to the replay: the message is one line naming the file and the problem."""
+
+
+# ---------------------------------------------------------------------------------------------
+# command line
+
+def build_parser():
+    """The argparse parser of ``replay``."""
+    parser = argparse.ArgumentParser(
+        prog='replay', description='Turn a recorded flight into triplets, a trained SNet and a '
+        'report (paper IV-G defaults).')
+    parser.add_argument('path', type=Path, help='ROS 1 .bag, ROS 2 bag folder / .mcap / .db3, '
+                        '.csv log, or image folder with a pose .txt')
+    rec = parser.add_argument_group('recording')
+    rec.add_argument('--image-topic', help='image topic (bags; default: auto-pick)')
+    rec.add_argument('--odom-topic', help='Odometry or Navdata topic (bags; default: auto-pick)')
+    rec.add_argument('--pose-frame', choices=('ned', 'enu'),
+                     help='world frame of a pose folder\'s pose file (default: ned)')
+    rec.add_argument('--rate-hz', type=float, help='frame rate of a pose folder (default: 10)')
+    tri = parser.add_argument_group('triplets')
+    tri.add_argument('--dt', type=float, default=0.5, help='seconds between the frames of a '
+                     'pair (0.5)')
+    tri.add_argument('--retina', type=int, nargs='+', default=[15], metavar='N',
+                     help='retina size: N (square) or H W (15)')
+    tri.add_argument('--bins', type=int, default=4, help='k-means bins per motion axis (4)')
+    tri.add_argument('--frame', choices=('world', 'body'), default='world',
+                     help='frame of (dx, dy) (world)')
+    tri.add_argument('--interpolation', choices=('area', 'bilinear'), default='area',
+                     help='resizing to the retina (area: the collector\'s anti-aliased '
+                     'default; bilinear: the paper\'s literal choice)')
+    fit = parser.add_argument_group('models')
+    fit.add_argument('--sensors', type=int, nargs='+', default=[9, 16], metavar='K',
+                     help='SNet receptive field counts (9 16)')
+    fit.add_argument('--motors', type=int, default=9, help='SNet movement fields (9)')
+    fit.add_argument('--hidden', type=int, default=9, help='hidden units of the NNets (9)')
+    fit.add_argument('--max-iter', type=int, default=300,
+                     help='iteration cap of SNet and the tanh NNet (300)')
+    fit.add_argument('--no-baselines', action='store_true', help='fit only the SNets')
+    fit.add_argument('--val-fraction', type=float, default=0.1, help='(0.1)')
+    fit.add_argument('--test-fraction', type=float, default=0.2, help='(0.2)')
+    fit.add_argument('--blocks', type=int, default=10, help='contiguous split blocks (10)')
+    fit.add_argument('--seed', type=int, default=0, help='seeds k-means, split and models (0)')
+    out = parser.add_argument_group('output')
+    out.add_argument('--out', type=Path, default=None,
+                     help='output folder (default: replay_<recording name>); replaced whole')
+    out.add_argument('--json', action='store_true', help='print the report to stdout')
+    out.add_argument('--quiet', action='store_true', help='no progress on stderr')
+    out.add_argument('--debug', action='store_true', help='tracebacks for internal errors')
+    return parser
+
+
+def _strip_ros_args(argv):
+    try:
+        from rclpy.utilities import remove_ros_args
+    except Exception:  # noqa: BLE001 - no (working) rclpy: strip by hand
+        remove_ros_args = None
+    if remove_ros_args is not None:
+        return list(remove_ros_args(args=list(argv)))
+    out, skipping = [], False
+    for arg in argv:
+        if arg == '--ros-args':
+            skipping = True
+        elif skipping and arg == '--':
+            skipping = False
+        elif not skipping:
+            out.append(arg)
+    return out
+
+
+def _check_opts(opts):
+    if not (opts.dt > 0 and math.isfinite(opts.dt)):
+        raise ReplayError(f'--dt: must be a positive number of seconds, got {opts.dt}')
+    if len(opts.retina) not in (1, 2) or min(opts.retina) < 1:
+        raise ReplayError(f'--retina: expected N or H W >= 1, got {opts.retina}')
+    for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks'):
+        if getattr(opts, name) < 1:
+            raise ReplayError(f'--{name.replace("_", "-")}: must be >= 1')
+    if min(opts.sensors) < 1:
+        raise ReplayError(f'--sensors: must be >= 1, got {opts.sensors}')
+    if opts.rate_hz is not None and not opts.rate_hz > 0:
+        raise ReplayError(f'--rate-hz: must be > 0, got {opts.rate_hz}')
+
+
+# ---------------------------------------------------------------------------------------------
+# recording -> triplets
+
+class _Progress:
+    def __init__(self, quiet):
+        self.quiet = quiet
+        self.start = time.perf_counter()
+
+    def __call__(self, text):
+        if not self.quiet:
+            print(f'[replay {time.perf_counter() - self.start:6.1f} s] {text}', file=sys.stderr,
+                  flush=True)
+
+
+class _FrameTimes:
+    """Pass frames through, keeping the count, first/last time and the smallest/largest step."""
+
+    def __init__(self, frames):
+        self.frames = frames
+        self.n = 0
+        self.first = self.last = None
+        self.min_step = self.max_step = None
+
+    def __iter__(self):
+        for t_ns, image in self.frames:
+            t = int(t_ns)
+            if self.last is not None:
+                step = t - self.last
+                self.min_step = step if self.min_step is None else min(self.min_step, step)
+                self.max_step = step if self.max_step is None else max(self.max_step, step)
+            else:
+                self.first = t
+            self.last = t
+            self.n += 1
+            yield t_ns, image
+
+
+def _why_no_triplets(path, frames, poses, stats, dt_s, tol_s, gap_factor):
+    """One sentence on why no triplet could be formed, with what would help."""
+    if frames.n == 0:
+        return 'the image stream has no frames'
+    if frames.n == 1:
+        return 'the image stream has only 1 frame; a triplet needs two frames dt apart'
+    span = (frames.last - frames.first) / 1e9
+    period = (frames.last - frames.first) / (frames.n - 1) / 1e9
+    if span < dt_s - tol_s:
+        return (f'the {frames.n} frames span only {span:.3f} s, less than --dt {dt_s:g} s, so '
+                f'no two frames are dt apart; try --dt {max(span, period):.3g} or less')
+    if stats.n_gaps and not stats.n_pairs:
+        return (f'consecutive frames are {frames.min_step / 1e9:.3g}-{frames.max_step / 1e9:.3g} '
+                f's apart, more than {gap_factor:g} x --dt = {gap_factor * dt_s:.3g} s, so every '
+                f'pair breaks as a gap; try --dt {frames.max_step / 1e9:.3g} or more')
+    if stats.n_pairs and stats.n_no_pose == stats.n_pairs:
+        if not poses:
+            return f'{stats.n_pairs} frame pairs but the motion stream has no poses'
+        p0, p1 = poses[0].t_ns, poses[-1].t_ns
+        return (f'{stats.n_pairs} frame pairs, but none has poses around both of its frames '
+                f'(frames {(frames.first - p0) / 1e9:+.3f}..{(frames.last - p0) / 1e9:+.3f} s, '
+                f'poses 0..{(p1 - p0) / 1e9:.3f} s relative to the first pose, '
+                f'{len(poses)} poses; pose gaps over 0.5 s are not interpolated)')
+    return f'builder counters {stats.as_dict()}'
+
+
+def _open(opts):
+    from snet_ros.io.recordings import open_recording
+    kwargs = {}
+    if opts.pose_frame is not None:
+        kwargs['frame'] = opts.pose_frame
+    if opts.rate_hz is not None:
+        kwargs['rate_hz'] = opts.rate_hz
+    return open_recording(opts.path, image_topic=opts.image_topic, odom_topic=opts.odom_topic,
+                          **kwargs)
+
+
+def _recording_info(rec):
+    info = {'path': str(rec.path), 'kind': rec.kind, 'image_topic': rec.image_topic,
+            'motion_topic': rec.motion_topic, 'picked': dict(rec.picked),
+            'topics': dict(rec.topics), 'duration_s': float(rec.duration_s),
+            'n_images': rec.n_images}
+    for name in ('ros_version', 'motion_type'):
+        if getattr(rec, name, None) is not None:
+            info[name] = getattr(rec, name)
+    return info
+
+
+def load_triplets(opts, progress=None):
+    """Stream the recording of ``opts`` into triplets.
+
+    Returns
+    -------
+    triplets : Triplets
+    quantiser : MotionQuantiser
+    stats : BuilderStats
+    info : dict
+        The recording's topics, picks and what was read.
+
+    Raises
+    ------
+    ReplayError
+        For every bad input, and when no triplet can be formed (saying why).
+    """
+    from snet_ros.io.errors import StreamError
+    from snet_ros.io.recordings import RecordingError
+    from snet_ros.io.triplet_builder import build_triplets
+
+    progress = progress or (lambda text: None)
+    retina = tuple(opts.retina) * 2 if len(opts.retina) == 1 else tuple(opts.retina)
+    tol_s, gap_factor = 0.02 * opts.dt, 2.0
+    try:
+        with _open(opts) as rec:
+            info = _recording_info(rec)
+            for role, note in rec.picked.items():
+                progress(f'{role}: {note}')
+            poses = list(rec.poses())
+            progress(f'{len(poses)} poses read')
+            frames = _FrameTimes(rec.images())
+            try:
+                triplets, quantiser, stats = build_triplets(
+                    frames, poses, retina_shape=retina, dt_s=opts.dt, n_bins=opts.bins,
+                    frame=opts.frame, random_state=opts.seed, return_stats=True,
+                    tolerance_s=tol_s, max_gap_factor=gap_factor,
+                    interpolation=opts.interpolation)
+            except StreamError as err:
+                if 'no triplets could be built' not in str(err):
+                    raise
+                stats = _stats_from_message(err)
+                why = _why_no_triplets(opts.path, frames, poses, stats, opts.dt, tol_s,
+                                       gap_factor)
+                msg = f'{opts.path}: no triplet can be formed at --dt {opts.dt:g} s: {why}'
+                raise ReplayError(msg) from err
+    except RecordingError as err:
+        raise ReplayError(str(err)) from err
+    except StreamError as err:
+        raise ReplayError(f'{opts.path}: {err}') from err
+    info['n_frames_read'] = frames.n
+    progress(f'{frames.n} frames read; {len(triplets)} triplets, {quantiser.n_actions_} '
+             f'actions (bins per axis {quantiser.n_bins_.tolist()})')
+    return triplets, quantiser, stats, info
+
+
+class _CountersOnly:
+    def __init__(self, counters):
+        self.__dict__.update(counters)
+        self._counters = counters
+
+    def as_dict(self):
+        return dict(self._counters)
+
+
+def _stats_from_message(err):
+    """build_triplets puts its counters in the error text; read them back (dict literal)."""
+    import ast
+    text = str(err)
+    try:
+        counters = ast.literal_eval(text[text.index('{'):text.rindex('}') + 1])
+    except (ValueError, SyntaxError):
+        counters = {}
+    defaults = {'n_pairs': 0, 'n_gaps': 0, 'n_no_pose': 0}
+    return _CountersOnly({**defaults, **counters})
+
+
+# ---------------------------------------------------------------------------------------------
+# models
+
+def _make_models(opts, n_actions, retina):
+    from snet_ros.core.baselines import (IdentityPredictor, LinearNNet, PatchMeanPredictor,
+                                         TanhNNet)
+    from snet_ros.core.model import SNet
+    models = {}
+    for k in dict.fromkeys(opts.sensors):
+        models[f'snet_{k}'] = SNet(n_sensors=k, n_motors=opts.motors, n_actions=n_actions,
+                                   retina_shape=retina, max_iter=opts.max_iter,
+                                   random_state=opts.seed)
+    if not opts.no_baselines:
+        models['linear_nnet'] = LinearNNet(n_hidden=opts.hidden, n_actions=n_actions)
+        models['tanh_nnet'] = TanhNNet(n_hidden=opts.hidden, n_actions=n_actions,
+                                       max_iter=opts.max_iter, random_state=opts.seed)
+        models['identity'] = IdentityPredictor(n_actions=n_actions)
+        models['patch_mean'] = PatchMeanPredictor(n_actions=n_actions)
+    return models
+
+
+def fit_models(triplets, split, opts, progress=None):
+    """Fit every model on ``split.train`` (early stopping on ``split.val``); score all sets.
+
+    Returns
+    -------
+    models : dict of str to fitted estimator
+        Models whose fit failed are left out.
+    results : dict of str to dict
+        Per model: ``train_rmse``, ``val_rmse``, ``test_rmse`` (None for an empty set),
+        ``fit_time_s``, ``n_iter``, ``parameter_counts``, ``warnings`` (or ``error``).
+    """
+    progress = progress or (lambda text: None)
+    sets = {name: triplets.subset(idx) for name, idx in
+            (('train', split.train), ('val', split.val), ('test', split.test)) if idx.size}
+    val = sets['val'].as_fit_args() if 'val' in sets else None
+    fitted, results = {}, {}
+    for name, model in _make_models(opts, triplets.n_actions, triplets.retina_shape).items():
+        start = time.perf_counter()
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter('always')
+            try:
+                model.fit(*sets['train'].as_fit_args(), validation=val)
+            except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
+                results[name] = {'error': ' '.join(str(err).split())}
+                progress(f'{name}: fit failed: {results[name]["error"]}')
+                continue
+        res = {'fit_time_s': round(time.perf_counter() - start, 3),
+               'n_iter': int(getattr(model, 'n_iter_', 0))}
+        for set_name in ('train', 'val', 'test'):
+            data = sets.get(set_name)
+            res[f'{set_name}_rmse'] = None if data is None else model.rmse(*data.as_fit_args())
+        res['parameter_counts'] = model.parameter_counts()
+        res['warnings'] = sorted({' '.join(str(w.message).split()) for w in caught})
+        results[name], fitted[name] = res, model
+        test = res['test_rmse']
+        progress(f'{name}: train RMSE {res["train_rmse"]:.4f}, test RMSE '
+                 f'{"n/a" if test is None else format(test, ".4f")} '
+                 f'({res["n_iter"]} iterations, {res["fit_time_s"]:.1f} s)')
+    return fitted, results
+
+
+# ---------------------------------------------------------------------------------------------
+# output
+
+def _quantiser_bytes(quantiser, folder):
+    path = Path(folder) / 'quantiser.npz'
+    quantiser.save(path)
+    return path, np.frombuffer(path.read_bytes(), dtype=np.uint8)
+
+
+def load_replay_model(path):
+    """Read a replay ``model.npz``: return ``(SNet, MotionQuantiser, user extra dict)``."""
+    from snet_ros.core.model import SNet
+    from snet_ros.io.quantiser import MotionQuantiser
+    model, arrays, extra = SNet.load(path, with_extras=True)
+    raw = arrays.get('quantiser_npz')
+    if raw is None:
+        msg = f'{path}: has no embedded quantiser (not written by replay)'
+        raise ReplayError(msg)
+    with tempfile.TemporaryDirectory() as tmp:
+        qpath = Path(tmp) / 'quantiser.npz'
+        qpath.write_bytes(np.asarray(raw, dtype=np.uint8).tobytes())
+        quantiser = MotionQuantiser.load(qpath)
+    return model, quantiser, extra
+
+
+def _write_png(path, rgb):
+    from snet_ros.core.persistence import write_bytes_atomic
+    from snet_ros.viz.maps import encode_png
+    write_bytes_atomic(path, encode_png(rgb))
+
+
+def _write_outputs(folder, triplets, quantiser, split, models, results, report):
+    """Write every file into ``folder`` (a fresh temporary folder); return the file names."""
+    from snet_ros.core.metrics import rmse_per_pixel
+    from snet_ros.core.persistence import write_bytes_atomic
+    from snet_ros.viz.maps import mf_map, rf_map, rmse_map_image
+
+    folder = Path(folder)
+    _, qbytes = _quantiser_bytes(quantiser, folder)
+    triplets.save(folder / 'triplets.npz', extra={'split': split.as_dict()})
+    np.savez(folder / 'split.npz', train=split.train, val=split.val, test=split.test,
+             purged=split.purged)
+    snets = {name: m for name, m in models.items() if name.startswith('snet_')}
+    key = 'val_rmse' if len(split.val) else 'train_rmse'
+    best = min(snets, key=lambda name: results[name][key]) if snets else None
+    for name, model in snets.items():
+        k = model.n_sensors
+        user = {'model': name, 'quantiser': 'extra_arrays quantiser_npz',
+                'settings': report['settings'], 'recording': report['recording']['path']}
+        model.save(folder / f'model_{k}.npz', extra_arrays={'quantiser_npz': qbytes},
+                   extra=user)
+        if name == best:
+            shutil.copyfile(folder / f'model_{k}.npz', folder / 'model.npz')
+        _write_png(folder / f'rf_map_{k}.png', rf_map(model.S_, triplets.retina_shape))
+        _write_png(folder / f'mf_map_{k}.png', mf_map(model.M_, grid_shape=None))
+    report['model_file'] = None if best is None else {'file': 'model.npz', 'model': best,
+                                                       'chosen_by': f'lowest {key}'}
+    eval_set = split.test if len(split.test) else split.train
+    data = triplets.subset(eval_set)
+    maps = {name: rmse_per_pixel(model.predict(data.I0, data.actions), data.I1)
+            for name, model in models.items()}
+    vmax = max((float(v.max()) for v in maps.values()), default=1.0) or 1.0
+    for name, per_pixel in maps.items():
+        _write_png(folder / f'rmse_map_{name}.png',
+                   rmse_map_image(per_pixel, triplets.retina_shape, vmax=vmax))
+    report['rmse_maps'] = {'set': 'test' if len(split.test) else 'train', 'vmin': 0.0,
+                           'vmax': vmax}
+    report['files'] = sorted(p.name for p in folder.iterdir()) + ['report.json']
+    write_bytes_atomic(folder / 'report.json',
+                       (json.dumps(report, indent=2, default=_json_default) + '\n').encode())
+    return report['files']
+
+
+def _json_default(value):
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    return str(value)
+
+
+def _publish(tmp, out):
+    """Move the finished folder ``tmp`` to ``out``, replacing an old ``out`` whole."""
+    if out.exists() and not out.is_dir():
+        raise ReplayError(f'{out}: --out exists and is not a folder')
+    if not out.exists():
+        os.rename(tmp, out)
+        return
+    old = Path(tempfile.mkdtemp(prefix=f'.{out.name}.old-', dir=out.parent))
+    os.rename(out, old / out.name)
+    try:
+        os.rename(tmp, out)
+    except OSError:
+        os.rename(old / out.name, out)
+        raise
+    finally:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+# ---------------------------------------------------------------------------------------------
+# driver
+
+def replay(opts, progress=None):
+    """Run the whole replay for parsed ``opts``; return the report (dict).
+
+    Raises
+    ------
+    ReplayError
+        For bad input; nothing is written then.
+    """
+    from snet_ros import __version__
+    from snet_ros.tools._replay_split import split_blocks
+
+    progress = progress or (lambda text: None)
+    start = time.perf_counter()
+    _check_opts(opts)
+    out = opts.out if opts.out is not None else Path(f'replay_{Path(opts.path).stem}')
+    out = Path(os.path.abspath(out))
+    if out.exists() and not out.is_dir():
+        raise ReplayError(f'{out}: --out exists and is not a folder')
+    triplets, quantiser, stats, info = load_triplets(opts, progress)
+    t_read = time.perf_counter() - start
+    split = split_blocks(len(triplets), opts.blocks, opts.val_fraction, opts.test_fraction,
+                         opts.seed)
+    progress(f'split: {split.note}')
+    models, results = fit_models(triplets, split, opts, progress)
+    settings = {'dt_s': opts.dt, 'retina_shape': list(triplets.retina_shape),
+                'n_bins': opts.bins, 'frame': opts.frame, 'interpolation': opts.interpolation,
+                'sensors': list(dict.fromkeys(opts.sensors)), 'motors': opts.motors,
+                'hidden': opts.hidden, 'max_iter': opts.max_iter, 'seed': opts.seed,
+                'pose_frame': opts.pose_frame, 'rate_hz': opts.rate_hz,
+                'val_fraction': opts.val_fraction, 'test_fraction': opts.test_fraction,
+                'blocks': opts.blocks}
+    report = {
+        'recording': info, 'settings': settings,
+        'n_triplets': len(triplets), 'n_actions': int(quantiser.n_actions_),
+        'n_actions_used': int(np.unique(triplets.actions).size),
+        'bins_per_axis': quantiser.n_bins_.tolist(),
+        'motion_range': {'min': triplets.motion.min(axis=0).tolist(),
+                         'max': triplets.motion.max(axis=0).tolist(),
+                         'axes': ['dx', 'dy', 'dz', 'dyaw']},
+        'builder_stats': stats.as_dict(), 'split': split.as_dict(), 'models': results,
+        'snet_ros_version': __version__,
+        'timing_s': {'read_and_triplets': round(t_read, 3)},
+    }
+    parent = out.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f'.{out.name}.tmp-', dir=parent))
+    try:
+        report['out'] = str(out)
+        report['timing_s']['total'] = round(time.perf_counter() - start, 3)
+        _write_outputs(tmp, triplets, quantiser, split, models, results, report)
+        _publish(tmp, out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    progress(f'wrote {out} ({len(report["files"])} files)')
+    return report
+
+
+def main(args=None):
+    """Entry point of ``replay`` / ``snet-replay``; returns the exit code."""
+    argv = _strip_ros_args(sys.argv[1:] if args is None else args)
+    parser = build_parser()
+    opts = parser.parse_args(argv)
+    progress = _Progress(opts.quiet)
+    try:
+        report = replay(opts, progress)
+    except ReplayError as err:
+        print(f'replay: error: {" ".join(str(err).split())}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print('replay: interrupted; nothing written', file=sys.stderr)
+        return 130
+    except Exception as err:  # noqa: BLE001 - one line unless --debug
+        if opts.debug:
+            raise
+        print(f'replay: internal error ({type(err).__name__}): {" ".join(str(err).split())} '
+              f'(rerun with --debug for the traceback)', file=sys.stderr)
+        return 1
+    if opts.json:
+        print(json.dumps(report, indent=2, default=_json_default))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
