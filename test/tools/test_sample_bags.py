@@ -1,0 +1,86 @@
+"""The sample recordings of bags/: small, deterministic, in the documented layouts."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+
+from snet_ros.io.recordings import open_recording
+from snet_ros.sim import make_environment
+from snet_ros.tools import make_sample_bags as samples
+
+BAGS = Path(__file__).resolve().parents[2] / 'bags'
+
+
+def _size(path):
+    return sum(p.stat().st_size for p in path.rglob('*') if p.is_file()) if path.is_dir() \
+        else path.stat().st_size
+
+
+@pytest.fixture(scope='module')
+def env():
+    return make_environment('texture', 256, random_state=0)
+
+
+def test_shipped_samples_exist_and_are_under_5_mb_in_total():
+    paths = [BAGS / samples.ARDRONE_BAG, BAGS / samples.MCAP_BAG]
+    assert all(p.exists() for p in paths)
+    assert sum(_size(p) for p in paths) < 5_000_000
+    assert 'make_sample_bags' in (BAGS / 'README.md').read_text()
+
+
+def test_ardrone_sample_has_the_driver_topics_and_embeds_the_navdata_definition():
+    with AnyReader([BAGS / samples.ARDRONE_BAG]) as reader:  # no types registered
+        topics = {name: info.msgtype for name, info in reader.topics.items()}
+        assert topics == {'/ardrone/front/image_raw': 'sensor_msgs/msg/Image',
+                          '/ardrone/navdata': samples.NAVDATA_TYPE}
+        conn = next(c for c in reader.connections if c.topic == '/ardrone/navdata')
+        _, _, raw = next(reader.messages(connections=[conn]))
+        nav = reader.deserialize(raw, conn.msgtype)
+    assert isinstance(nav.altd, int) and 2600 <= nav.altd <= 3400  # mm
+    assert -180.0 <= nav.rotZ <= 180.0
+    for field in ('batteryPercent', 'magX', 'wind_comp_angle', 'motor4', 'tags_distance', 'tm'):
+        assert hasattr(nav, field)
+
+
+def test_mcap_sample_has_compressed_images_and_odometry():
+    with open_recording(BAGS / samples.MCAP_BAG) as rec:
+        assert rec.ros_version == 2
+        assert rec.topics == {'/camera/image_raw/compressed': 'sensor_msgs/msg/CompressedImage',
+                              '/odom': 'nav_msgs/msg/Odometry'}
+        t_ns, gray = next(iter(rec.images()))
+    assert gray.shape == (samples.HEIGHT, samples.WIDTH) and t_ns == samples.T0_NS
+
+
+def test_integrated_navdata_follows_the_simulated_flight(tmp_path, env):
+    bag = samples.write_ardrone_bag(tmp_path / 'a.bag', 20.0, env=env)
+    with open_recording(bag) as rec:
+        poses = list(rec.poses())
+    t = np.array([(p.t_ns - samples.T0_NS) / 1e9 for p in poses])
+    x, y, z, yaw = samples.Flight.pose(t)
+    got = np.array([[p.x, p.y, p.z, p.yaw] for p in poses])
+    # Navdata integration starts at x = y = 0 at the first message.
+    assert np.allclose(got[:, 0] - got[0, 0], x - x[0], atol=0.02)
+    assert np.allclose(got[:, 1] - got[0, 1], y - y[0], atol=0.02)
+    assert np.allclose(got[:, 2], z, atol=1e-3)
+    assert np.allclose(got[:, 3], yaw, atol=1e-5)
+
+
+def test_generator_is_deterministic(tmp_path, env):
+    a = samples.write_ardrone_bag(tmp_path / 'a.bag', 5.0, env=env)
+    b = samples.write_ardrone_bag(tmp_path / 'b.bag', 5.0, env=env)
+    assert a.read_bytes() == b.read_bytes()
+    (tmp_path / 'c').mkdir()
+    (tmp_path / 'd').mkdir()
+    c = samples.write_mcap_bag(tmp_path / 'c' / 'bag', 5.0, env=env)
+    d = samples.write_mcap_bag(tmp_path / 'd' / 'bag', 5.0, env=env)
+    assert (c / 'bag.mcap').read_bytes() == (d / 'bag.mcap').read_bytes()  # the name is inside
+
+
+@pytest.mark.slow
+def test_regenerating_reproduces_the_shipped_samples_byte_for_byte(tmp_path):
+    paths = samples.write_samples(tmp_path)
+    assert paths['ardrone'].read_bytes() == (BAGS / samples.ARDRONE_BAG).read_bytes()
+    name = samples.MCAP_BAG + '.mcap'
+    assert (paths['mcap'] / name).read_bytes() == (BAGS / samples.MCAP_BAG / name).read_bytes()
