@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ['SolverData', 'SolverState', 'SolverSettings', 'prepare_data', 'init_state', 'run',
-           'predict_codes', 'predict_images', 'loss_and_grad_S']
+           'predict_codes', 'predict_images', 'loss_and_grad_S', 'loss_and_grads']
 
 
 @dataclass
@@ -122,11 +122,13 @@ class SolverData:
         return out
 
 
-def prepare_data(I0, I1, actions, n_actions, dtype=np.float32):
+def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
     """Sort triplets by action, centre and stack them; see :class:`SolverData`.
 
-    ``dtype`` is the storage and product precision of the images (float32 by default; all
-    reductions over samples, the codes and the losses are float64).
+    ``dtype`` is the storage and product precision of the images. ``SNet.fit`` passes float32
+    for the training set (the loss then agrees with float64 to ~1e-9 relative on ExpXY, and the
+    fitted RMSEs to 4 digits); validation sets stay float64 so that the recorded validation RMSE
+    equals ``SNet.rmse`` to rounding. All reductions, codes and losses are float64.
     """
     order = np.argsort(actions, kind='stable')
     counts = np.bincount(actions, minlength=n_actions)
@@ -218,15 +220,23 @@ def _per_action(O, Pa, bounds, transpose):
     return out
 
 
+def _per_action_gram(L, R, bounds):
+    """``sum_{n in a} l_n r_n^T`` for every action, shape (Nm, ns_L, ns_R)."""
+    counts = np.diff(bounds)
+    if counts.size and np.all(counts == counts[0]):
+        k = counts[0]
+        return np.matmul(L.reshape(counts.size, k, -1).transpose(0, 2, 1),
+                         R.reshape(counts.size, k, -1))
+    out = np.zeros((counts.size, L.shape[1], R.shape[1]))
+    for a in np.flatnonzero(counts):
+        lo, hi = bounds[a], bounds[a + 1]
+        out[a] = L[lo:hi].T @ R[lo:hi]
+    return out
+
+
 def stats_from_codes(O0, O1, data):
     """Per-action ``A_a = sum o0 o0^T`` and ``B_a = sum o0 o1^T``, each (Nm, ns, ns)."""
-    ns = O0.shape[1]
-    A = np.zeros((data.n_actions, ns, ns))
-    B = np.zeros((data.n_actions, ns, ns))
-    for a, lo, hi in data.segments():
-        A[a] = O0[lo:hi].T @ O0[lo:hi]
-        B[a] = O0[lo:hi].T @ O1[lo:hi]
-    return A, B
+    return _per_action_gram(O0, O0, data.bounds), _per_action_gram(O0, O1, data.bounds)
 
 
 def code_stats(S, data):
@@ -315,29 +325,90 @@ def loss_and_grad_S(S, Pa, data, with_grad=True):
     return loss, grad
 
 
+def loss_and_grads(S, M, P, data):
+    """Objective and its gradients with respect to ``S``, ``M`` and ``P`` from the same codes.
+
+    The S part is :func:`loss_and_grad_S`. The others follow from
+    ``dL/dP^a = sum_{n in a} (G u - S y) (S x)^T`` (per-action Gram of two n x ns code arrays,
+    no image product): ``dL/dP_j = sum_a M[a,j] dL/dP^a`` and ``dL/dM[a,j] = <dL/dP^a, P_j>``.
+    Returns ``(loss, gS, gM, gP)``.
+    """
+    O0, O1 = data.codes(S)
+    G = S @ S.T
+    Pa = action_predictors(M, P)
+    loss, U, UG = loss_from_codes(O0, O1, Pa, G, data)
+    UG -= O1                                        # S r_n, row-wise
+    n = U.shape[0]
+    C = np.empty((2 * n, U.shape[1]))
+    C[:n] = _per_action(UG, Pa, data.bounds, transpose=False)
+    np.negative(U, out=C[n:])
+    gS = data.back_project(C)
+    gS += (U.T @ U) @ S
+    dPa = _per_action_gram(UG, O0, data.bounds)
+    gP = np.einsum('aj,art->jrt', M, dPa, optimize=True)
+    gM = np.einsum('art,jrt->aj', dPa, P, optimize=True)
+    return loss, gS, gM, gP
+
+
 # -- the blocks -----------------------------------------------------------------------------------
 
 def _lambda_max_sym(mat):
     return float(np.linalg.eigvalsh(mat)[-1])
 
 
+def _lipschitz_K(M, A):
+    """``lambda_max(K)``, ``K[(j,t),(k,t')] = sum_a M[a,j] M[a,k] A_a[t,t']`` (PSD).
+
+    Dense eigendecomposition up to ``nm ns = 1000``; above that (``ns = 100, nm = 25`` gives a
+    2500 x 2500 ``K``) Lanczos on ``v -> K v`` (``O(Nm nm ns^2)`` per product, ``K`` never formed),
+    from a fixed start vector so that the result is deterministic, with a 1e-3 relative margin so
+    the step stays below ``1 / L``.
+    """
+    nm, ns = M.shape[1], A.shape[1]
+    if nm * ns <= 1000:
+        K = np.einsum('aj,ak,ars->jrks', M, M, A, optimize=True).reshape(nm * ns, nm * ns)
+        return _lambda_max_sym(K)
+    from scipy.sparse.linalg import LinearOperator, eigsh
+
+    def matvec(v):
+        V = v.reshape(nm, ns)
+        W = np.matmul(A, (M @ V)[:, :, None])[:, :, 0]          # A_a (sum_k M[a,k] V_k)
+        return (M.T @ W).ravel()
+    op = LinearOperator((nm * ns, nm * ns), matvec=matvec, dtype=np.float64)
+    value = eigsh(op, k=1, which='LA', v0=np.ones(nm * ns), tol=1e-8,
+                  return_eigenvectors=False)[0]
+    return float(value) * (1.0 + 1e-3)
+
+
+def _hessians_M(P, G, A):
+    """Per-action M-block Hessians ``H_a[j,k] = tr(G P_j A_a P_k^T)``, shape (Nm, nm, nm).
+
+    One (nm ns, ns) x (ns, ns) product per action instead of an (Nm, nm, ns, ns) intermediate
+    (160 MB at ns = 100, nm = 25).
+    """
+    nm, ns = P.shape[0], P.shape[1]
+    GP = (G @ P).reshape(nm * ns, ns)
+    flatP = P.reshape(nm, ns * ns)
+    H = np.empty((A.shape[0], nm, nm))
+    for a in range(A.shape[0]):
+        H[a] = (GP @ A[a]).reshape(nm, ns * ns) @ flatP.T
+    return H
+
+
 def solve_P(P, M, G, A, B, yy, n_steps, plain=False):
     """Minimise over ``P >= 0`` with M, S fixed: FISTA with restart, exact Lipschitz step."""
-    nm, ns = P.shape[0], P.shape[1]
-    K = np.einsum('aj,ak,ars->jrks', M, M, A, optimize=True).reshape(nm * ns, nm * ns)
-    lip = _lambda_max_sym(K) * _lambda_max_sym(G)
+    lip = _lipschitz_K(M, A) * _lambda_max_sym(G)
     if lip <= 0:
         return P
     step = 1.0 / lip
-    return _fista(P, lambda Pm: grad_P(Pm, M, G, A, B), lambda Pm: loss_from_stats(G, action_predictors(M, Pm), A, B, yy),
+    return _fista(P, lambda Pm: grad_P(Pm, M, G, A, B),
+                  lambda Pm: loss_from_stats(G, action_predictors(M, Pm), A, B, yy),
                   step, n_steps, plain)
 
 
 def solve_M(M, P, G, A, B, n_steps, plain=False):
     """Minimise over ``M >= 0`` with P, S fixed; rows decouple, each with its exact step."""
-    GP = G @ P                                           # (nm, ns, ns)
-    C = np.einsum('jrs,ast->ajrt', GP, A, optimize=True)  # G P_j A_a
-    H = np.einsum('ajrt,krt->ajk', C, P, optimize=True)  # (Nm, nm, nm)
+    H = _hessians_M(P, G, A)
     g = np.einsum('jrt,atr->aj', P, B, optimize=True)    # tr(P_j B_a)
     lip = np.linalg.eigvalsh(H)[:, -1]
     active = lip > 1e-12 * max(1.0, float(lip.max(initial=0.0)))
@@ -422,7 +493,7 @@ def minimise_S(state, Pa, data, n_steps):
     model adapts to that curvature, and its line search (strong Wolfe) keeps every step a descent
     step. ``n_steps`` bounds its iterations.
     """
-    from scipy.optimize import minimize
+    from scipy.optimize import Bounds, minimize
     shape = state.S.shape
 
     def fun(flat):
@@ -430,9 +501,77 @@ def minimise_S(state, Pa, data, n_steps):
         return loss, grad.ravel()
 
     res = minimize(fun, state.S.ravel(), jac=True, method='L-BFGS-B',
-                   bounds=[(0.0, None)] * state.S.size,
+                   bounds=Bounds(0.0, np.inf),
                    options={'maxiter': n_steps, 'maxcor': 10, 'ftol': 1e-12, 'gtol': 1e-12})
     state.S = np.maximum(res.x.reshape(shape), 0.0)
+    return float(res.fun)
+
+
+def _block_scales(state, data):
+    """Change of variables ``(S, M, P) = (cS xS, cM xM, cP xP)`` for the joint L-BFGS-B.
+
+    L-BFGS starts from a scalar Hessian model, which cannot serve three blocks whose curvatures
+    differ by orders of magnitude. Each block is scaled by ``1 / sqrt(L_block)``: the exact top
+    curvature of the P block (``lambda_max(K) lambda_max(G)``) and of the M block
+    (``max_a lambda_max(H_a)``), and for S the curvature along its gradient, from one extra
+    gradient (a Rayleigh quotient, a lower bound on ``L_S``). Without it the joint run needed ~15%
+    more evaluations on ExpXY. Returns ``(cS, cM, cP)`` and the loss and gradients at the start,
+    which the first L-BFGS evaluation reuses.
+    """
+    S, M, P = state.S, state.M, state.P
+    first = loss_and_grads(S, M, P, data)
+    O0, O1 = data.codes(S)
+    A = _per_action_gram(O0, O0, data.bounds)
+    G = S @ S.T
+    lip_P = _lipschitz_K(M, A) * _lambda_max_sym(G)
+    lip_M = float(np.max(np.linalg.eigvalsh(_hessians_M(P, G, A))[:, -1], initial=0.0))
+    gS = first[1]
+    norm = float(np.linalg.norm(gS))
+    lip_S = 0.0
+    if norm > 0:
+        D = gS / norm
+        eps = 1e-4 * float(np.linalg.norm(S))
+        lip_S = float(np.sum((loss_and_grad_S(S + eps * D, action_predictors(M, P), data)[1]
+                              - gS) * D)) / eps
+    scales = [1.0 / np.sqrt(v) if v > 0 and np.isfinite(v) else 1.0
+              for v in (lip_S, lip_M, lip_P)]
+    return scales, first
+
+
+def minimise_joint(state, data, n_steps, maxcor=30):
+    """Bound-constrained L-BFGS on all of ``(S, M, P) >= 0`` at once; returns the final loss.
+
+    Alternating blocks zig-zag along the valleys that couple S with P and M (the gauge moves
+    them together): on ExpXY 10 L-BFGS iterations on S between exact P and M solves needed ~660
+    evaluations to come within 1% of the plateau; 30 S iterations per round were worse still.
+    One quasi-Newton model over all blocks follows the coupled valley and needed ~310. The blocks
+    are rescaled first (:func:`_block_scales`). A single long run drifts along the gauge orbit
+    (the norms of S and M double over 500 iterations, spoiling the scaling), so the run is
+    restarted after ``n_steps`` iterations, after the caller renormalises. The strong-Wolfe line
+    search of L-BFGS-B makes every accepted step a descent step. ``maxcor`` pairs of memory: 30
+    beat 10 by a few percent of evaluations and cost nothing next to the image products.
+    """
+    from scipy.optimize import Bounds, minimize
+    (cS, cM, cP), first = _block_scales(state, data)
+    shapes = (state.S.shape, state.M.shape, state.P.shape)
+    sizes = np.cumsum([0] + [int(np.prod(sh)) for sh in shapes])
+    scales = (cS, cM, cP)
+    x0 = np.concatenate([state.S.ravel() / cS, state.M.ravel() / cM, state.P.ravel() / cP])
+
+    def unpack(x):
+        return [x[sizes[k]:sizes[k + 1]].reshape(shapes[k]) * scales[k] for k in range(3)]
+
+    def fun(x):
+        if x is x0 or np.array_equal(x, x0):
+            loss, *grads = first
+        else:
+            loss, *grads = loss_and_grads(*unpack(x), data)
+        return loss, np.concatenate([g.ravel() * c for g, c in zip(grads, scales)])
+
+    res = minimize(fun, x0, jac=True, method='L-BFGS-B', bounds=Bounds(0.0, np.inf),
+                   options={'maxiter': n_steps, 'maxcor': maxcor, 'ftol': 1e-15,
+                            'gtol': 1e-15})
+    state.S, state.M, state.P = (np.maximum(v, 0.0) for v in unpack(res.x))
     return float(res.fun)
 
 
@@ -478,17 +617,18 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
     best_metric, reference, since_best, stopped = np.inf, np.inf, 0, False
     it = 0
     for it in range(1, settings.max_iter + 1):
-        state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps, settings.plain)
-        state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps, settings.plain)
-        _normalise_M(state, settings.m_norm)
-        Pa = action_predictors(state.M, state.P)
         if settings.plain:
-            loss = step_S(state, Pa, data, settings.s_steps)
+            state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps, True)
+            state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps, True)
+            _normalise_M(state, settings.m_norm)
+            loss = step_S(state, action_predictors(state.M, state.P), data, settings.s_steps)
+            _normalise_S(state, settings.s_norm)
+            A, B = code_stats(state.S, data)
+            G = state.S @ state.S.T
         else:
-            loss = minimise_S(state, Pa, data, settings.s_steps)
-        _normalise_S(state, settings.s_norm)
-        A, B = code_stats(state.S, data)
-        G = state.S @ state.S.T
+            loss = minimise_joint(state, data, settings.s_steps)
+            _normalise_M(state, settings.m_norm)
+            _normalise_S(state, settings.s_norm)
 
         train_rmse = float(np.sqrt(max(2.0 * loss, 0.0) / n_cells))
         record = {'iter': it, 'train_rmse': train_rmse,

@@ -183,10 +183,11 @@ class SNet(PredictorMixin):
                 raise ValueError(msg)
             V0, V1, va = check_triplets(*validation, caller, n_pixels=I0.shape[1],
                                         n_actions=n_actions, suffix='_val')
-            val_data = _solver.prepare_data(V0, V1, va, n_actions, dtype=np.float64)
+            val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
         settings = self._settings(n_actions)
-        data = _solver.prepare_data(I0, I1, actions, n_actions)
+        # float32 training images: half the memory, ~2x faster products (see _solver)
+        data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors, rng,
                                    noise=self.init_noise, init=self.init,
                                    s_norm=settings.s_norm, m_norm=settings.m_norm)

@@ -139,3 +139,65 @@ def test_partition_start_puts_each_pixel_in_one_field():
     st = _solver.init_state(225, 81, 9, 9, rng, noise=0.0, s_norm=3.0, m_norm=9.0)
     assert np.all(np.count_nonzero(st.S, axis=0) == 1)
     assert np.all(np.count_nonzero(st.M, axis=1) == 1)
+
+
+def test_joint_gradients_match_the_block_gradients():
+    data, st, _ = _problem(6)
+    A, B = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    loss, gS, gM, gP = _solver.loss_and_grads(st.S, st.M, st.P, data)
+    Pa = _solver.action_predictors(st.M, st.P)
+    ref_loss, ref_gS = _solver.loss_and_grad_S(st.S, Pa, data)
+    assert loss == pytest.approx(ref_loss, rel=1e-12)
+    np.testing.assert_allclose(gS, ref_gS, rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(gP, _solver.grad_P(st.P, st.M, G, A, B), rtol=1e-10, atol=1e-10)
+    np.testing.assert_allclose(gM, _solver.grad_M(st.M, st.P, G, A, B), rtol=1e-10, atol=1e-10)
+
+
+def test_unequal_action_segments_give_the_same_loss_and_gradients():
+    rng = np.random.default_rng(7)
+    actions = np.array([0, 0, 0, 1, 2, 2, 4, 4, 4, 4, 4])       # action 3 unseen
+    X, Y = rng.random((actions.size, 16)), rng.random((actions.size, 16))
+    data = _solver.prepare_data(X, Y, actions, 5, dtype=np.float64)
+    st = _solver.init_state(16, 5, 4, 3, rng, s_norm=2.0, m_norm=2.0)
+    st.P = rng.random((3, 4, 4))
+    loss, gS, gM, gP = _solver.loss_and_grads(st.S, st.M, st.P, data)
+    assert loss == pytest.approx(_direct_loss(st.S, st.M, st.P, X, Y, actions), rel=1e-10)
+    nM = _finite_difference(lambda M: _direct_loss(st.S, M, st.P, X, Y, actions), st.M)
+    nP = _finite_difference(lambda P: _direct_loss(st.S, st.M, P, X, Y, actions), st.P)
+    np.testing.assert_allclose(gM, nM, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(gP, nP, rtol=1e-5, atol=1e-6)
+
+
+def test_float32_images_give_the_float64_loss_and_gradient_closely():
+    data64, st, (X, Y, actions) = _problem(8, n_per=40)
+    data32 = _solver.prepare_data(X, Y, actions, 5, dtype=np.float32)
+    assert data32.Z.dtype == np.float32
+    Pa = _solver.action_predictors(st.M, st.P)
+    l64, g64 = _solver.loss_and_grad_S(st.S, Pa, data64)
+    l32, g32 = _solver.loss_and_grad_S(st.S, Pa, data32)
+    assert l32 == pytest.approx(l64, rel=1e-5)
+    np.testing.assert_allclose(g32, g64, rtol=1e-4, atol=1e-4 * np.abs(g64).max())
+
+
+def test_joint_step_descends_and_keeps_parameters_nonnegative():
+    data, st, (X, Y, actions) = _problem(9)
+    before = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    loss = _solver.minimise_joint(st, data, 10)
+    after = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    assert after == pytest.approx(loss, rel=1e-9)
+    assert after < before
+    for arr in (st.S, st.M, st.P):
+        assert np.all(arr >= 0)
+
+
+def test_lanczos_lipschitz_of_K_matches_the_dense_one():
+    rng = np.random.default_rng(10)
+    nm, ns, n_actions = 12, 90, 6                      # nm * ns > 1000 takes the Lanczos path
+    M = rng.random((n_actions, nm))
+    O = rng.random((n_actions, 30, ns))
+    A = np.matmul(O.transpose(0, 2, 1), O)
+    K = np.einsum('aj,ak,ars->jrks', M, M, A).reshape(nm * ns, nm * ns)
+    dense = np.linalg.eigvalsh(K)[-1]
+    lip = _solver._lipschitz_K(M, A)
+    assert dense <= lip <= dense * 1.002
