@@ -1,0 +1,90 @@
+"""Declaring and validating node parameters from one table per node.
+
+Each node lists its parameters as :class:`Param` entries (name, default, description, check).
+:func:`declare` registers the validating ``add_on_set_parameters_callback`` first and then
+declares every parameter with its default and description, so an invalid value given on the
+command line or in a YAML file is refused at start-up, and an invalid ``ros2 param set`` later
+gets ``SetParametersResult(successful=False, reason=...)``. Parameters marked ``static`` are read
+once; changing them at run time is refused with a reason saying so.
+"""
+
+import math
+from typing import Callable, NamedTuple, Optional
+
+__all__ = ['Param', 'declare', 'positive', 'non_negative', 'one_of', 'in_range', 'describe']
+
+
+class Param(NamedTuple):
+    """One node parameter: its default fixes its type."""
+
+    name: str
+    default: object
+    description: str
+    check: Optional[Callable] = None  # value -> error string or None
+    static: bool = True
+
+
+def positive(value):
+    """Check ``value > 0`` (and finite)."""
+    return None if math.isfinite(value) and value > 0 else f'must be > 0, got {value!r}'
+
+
+def non_negative(value):
+    """Check ``value >= 0`` (and finite)."""
+    return None if math.isfinite(value) and value >= 0 else f'must be >= 0, got {value!r}'
+
+
+def one_of(*choices):
+    """A check that the value is one of ``choices``."""
+    def check(value):
+        return None if value in choices else f'must be one of {choices}, got {value!r}'
+    return check
+
+
+def in_range(lo, hi):
+    """A check that ``lo <= value <= hi``."""
+    def check(value):
+        ok = math.isfinite(value) and lo <= value <= hi
+        return None if ok else f'must be in [{lo}, {hi}], got {value!r}'
+    return check
+
+
+def declare(node, table):
+    """Declare the parameters of ``table`` on ``node``; return ``{name: value}``.
+
+    Raises ``rclpy.exceptions.InvalidParameterValueException`` (from ``declare_parameter``)
+    when an override fails its check.
+    """
+    from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+
+    by_name = {p.name: p for p in table}
+    state = {'started': False}
+
+    def on_set(params):
+        for param in params:
+            spec = by_name.get(param.name)
+            if spec is None:
+                continue
+            if state['started'] and spec.static:
+                reason = f'{param.name} is read at start-up only; restart the node to change it'
+                return SetParametersResult(successful=False, reason=reason)
+            value = param.value
+            if spec.check is not None and value is not None:
+                error = spec.check(value)
+                if error:
+                    return SetParametersResult(successful=False,
+                                               reason=f'{param.name}: {error}')
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
+    values = {}
+    for spec in table:
+        descriptor = ParameterDescriptor(description=spec.description)
+        values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor).value
+    state['started'] = True
+    return values
+
+
+def describe(table):
+    """Markdown lines ``- name (default): description`` for docs."""
+    return [f'- `{p.name}` (default `{p.default!r}`): {p.description}' for p in table]

@@ -1,0 +1,187 @@
+"""The ``sim`` node: a virtual down-looking camera flying over an environment image.
+
+Publishes (all names remappable)
+
+- ``camera/image_raw`` (``sensor_msgs/Image``, sensor-data QoS): the camera image,
+  ``camera_height x camera_width`` in ``encoding``, frame ``camera_frame_id``.
+- ``camera/image_raw/compressed`` (``sensor_msgs/CompressedImage``, sensor-data QoS), only with
+  ``publish_compressed``: the same frame as PNG.
+- ``odom`` (``nav_msgs/Odometry``, reliable, depth 50): REP 103 pose of ``child_frame_id`` in
+  ``frame_id`` (metres, yaw in the quaternion), same stamp as the image it goes with, published
+  just before it.
+- ``sim/object`` (``geometry_msgs/PointStamped``, reliable, depth 50): ground truth of the
+  external object per frame: ``point.z`` is 1 when it is visible in that frame, else 0;
+  ``point.x, point.y`` its top-left corner in camera pixels.
+
+Frame ``k`` has the stamp ``start + k * time_scale / camera_rate_hz`` seconds, published at
+``camera_rate_hz`` of wall time: ``time_scale > 1`` runs the flight faster than real time
+(stamps are exact, so pairing downstream is deterministic). The world model (units, frames,
+flights, the external object) is documented in :mod:`snet_ros.nodes.sim_world`.
+"""
+
+import math
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PointStamped
+from nav_msgs.msg import Odometry
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.time import Time
+from sensor_msgs.msg import CompressedImage, Image
+
+from ._params import Param, declare, non_negative, one_of, positive
+from .sim_world import FLIGHTS, CameraFlight
+
+__all__ = ['SimNode', 'PARAMS', 'main', 'float_to_image_fields']
+
+ENCODINGS = ('mono8', 'rgb8', 'bgr8', 'mono16', '32FC1')
+
+PARAMS = (
+    Param('environment', 'texture', 'built-in environment (texture, vstripes, dstripes, dots) '
+          'or an image file path'),
+    Param('env_size', 512, 'side of a built-in environment in pixels', positive),
+    Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
+    Param('camera_width', 64, 'camera image width in pixels', positive),
+    Param('camera_height', 64, 'camera image height in pixels', positive),
+    Param('camera_rate_hz', 10.0, 'frames per second of wall time', positive),
+    Param('time_scale', 1.0, 'flight seconds per wall second (stamps advance this much faster)',
+          positive),
+    Param('encoding', 'mono8', 'image encoding: ' + ', '.join(ENCODINGS), one_of(*ENCODINGS)),
+    Param('publish_compressed', False, 'also publish camera/image_raw/compressed (PNG)'),
+    Param('flight', 'random', 'flight protocol: xy (translations), rz (yaw and altitude), '
+          'random (continuous random flight)', one_of(*FLIGHTS)),
+    Param('move_period_s', 0.5, 'flight seconds per move (between velocity changes)', positive),
+    Param('max_step_px', 8.0, 'largest x/y move per period, in environment pixels',
+          non_negative),
+    Param('max_dyaw', 0.3, 'largest yaw change per period, radians', non_negative),
+    Param('max_dz', 0.5, 'largest altitude change per period, metres', non_negative),
+    Param('n_levels', 4, 'step values per axis for the xy and rz flights', positive),
+    Param('metres_per_pixel', 0.01, 'size of one environment pixel on the ground, metres',
+          positive),
+    Param('altitude_ref', 10.0, 'altitude (m) at which zoom = 1; zoom = altitude_ref / z',
+          positive),
+    Param('z_min', 7.0, 'lowest altitude of the flight, metres', positive),
+    Param('z_max', 14.0, 'highest altitude of the flight, metres', positive),
+    Param('frame_id', 'odom', 'world frame of the odometry (REP 105)'),
+    Param('child_frame_id', 'base_link', 'body frame of the odometry'),
+    Param('camera_frame_id', 'camera', 'frame_id of the camera images'),
+    Param('object_enabled', False, 'draw the external moving object (exafference tests)'),
+    Param('object_start_s', 0.0, 'flight time at which the object schedule starts, seconds',
+          non_negative),
+    Param('object_on_s', 3.0, 'seconds visible in each on/off cycle', non_negative),
+    Param('object_off_s', 3.0, 'seconds hidden in each on/off cycle', non_negative),
+    Param('object_size_px', 16, 'side of the object square, camera pixels', positive),
+    Param('object_speed_px_s', 20.0, 'object speed over the image, camera pixels per second',
+          non_negative),
+    Param('object_value', 1.0, 'object intensity in [0, 1]', non_negative),
+)
+
+
+def float_to_image_fields(img, encoding):
+    """``sensor_msgs/Image`` fields for a float image in [0, 1] in one of :data:`ENCODINGS`."""
+    img = np.clip(np.asarray(img, dtype=np.float64), 0.0, 1.0)
+    h, w = img.shape
+    if encoding == '32FC1':
+        data, step = img.astype('<f4').tobytes(), 4 * w
+    elif encoding == 'mono16':
+        data, step = np.rint(img * 65535).astype('<u2').tobytes(), 2 * w
+    else:
+        u8 = np.rint(img * 255).astype(np.uint8)
+        if encoding in ('rgb8', 'bgr8'):
+            u8, step = np.repeat(u8[:, :, None], 3, axis=2), 3 * w
+        else:
+            step = w
+        data = u8.tobytes()
+    return {'height': h, 'width': w, 'encoding': encoding, 'is_bigendian': 0, 'step': step,
+            'data': data}
+
+
+class SimNode(Node):
+    """Publishes the simulated camera, odometry and object ground truth."""
+
+    def __init__(self, **kwargs):
+        super().__init__('sim', **kwargs)
+        p = self.params = declare(self, PARAMS)
+        self.flight = CameraFlight(
+            p['environment'], p['env_size'], (p['camera_height'], p['camera_width']),
+            p['flight'], p['move_period_s'], p['max_step_px'], p['max_dyaw'], p['max_dz'],
+            p['n_levels'], p['metres_per_pixel'], p['altitude_ref'], p['z_min'], p['z_max'],
+            p['object_enabled'], p['object_start_s'], p['object_on_s'], p['object_off_s'],
+            p['object_size_px'], p['object_speed_px_s'], p['object_value'],
+            random_state=p['seed'])
+        self.image_pub = self.create_publisher(Image, 'camera/image_raw',
+                                               qos_profile_sensor_data)
+        self.compressed_pub = None
+        if p['publish_compressed']:
+            self.compressed_pub = self.create_publisher(
+                CompressedImage, 'camera/image_raw/compressed', qos_profile_sensor_data)
+        self.odom_pub = self.create_publisher(Odometry, 'odom', QoSProfile(depth=50))
+        self.object_pub = self.create_publisher(PointStamped, 'sim/object', QoSProfile(depth=50))
+        self.frame_count = 0
+        self.start_ns = self.get_clock().now().nanoseconds
+        self.period_ns = int(round(1e9 * p['time_scale'] / p['camera_rate_hz']))
+        self.timer = self.create_timer(1.0 / p['camera_rate_hz'], self.on_timer)
+        self.get_logger().info(
+            f"sim: {p['flight']} flight over {p['environment']!r}, camera "
+            f"{p['camera_width']}x{p['camera_height']} {p['encoding']} at "
+            f"{p['camera_rate_hz']} Hz, time scale {p['time_scale']}")
+
+    def on_timer(self):
+        """Render and publish one frame with its odometry and object ground truth."""
+        p = self.params
+        k = self.frame_count
+        self.frame_count += 1
+        img, st = self.flight.frame(k * self.period_ns * 1e-9)
+        stamp = Time(nanoseconds=self.start_ns + k * self.period_ns).to_msg()
+
+        odom = Odometry()
+        odom.header.stamp = stamp
+        odom.header.frame_id = p['frame_id']
+        odom.child_frame_id = p['child_frame_id']
+        x, y, z, yaw = st.enu
+        odom.pose.pose.position.x, odom.pose.pose.position.y = x, y
+        odom.pose.pose.position.z = z
+        odom.pose.pose.orientation.z = math.sin(yaw / 2)
+        odom.pose.pose.orientation.w = math.cos(yaw / 2)
+        self.odom_pub.publish(odom)
+
+        obj = PointStamped()
+        obj.header.stamp = stamp
+        obj.header.frame_id = p['camera_frame_id']
+        if st.object_visible:
+            obj.point.x, obj.point.y = st.object_xy
+            obj.point.z = 1.0
+        self.object_pub.publish(obj)
+
+        msg = Image(**float_to_image_fields(img, p['encoding']))
+        msg.header.stamp = stamp
+        msg.header.frame_id = p['camera_frame_id']
+        self.image_pub.publish(msg)
+        if self.compressed_pub is not None:
+            import cv2
+            ok, png = cv2.imencode('.png', np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8))
+            if ok:
+                cmsg = CompressedImage(format='mono8; png compressed', data=png.tobytes())
+                cmsg.header = msg.header
+                self.compressed_pub.publish(cmsg)
+
+
+def main(args=None):
+    """Run the sim node until Ctrl-C."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
