@@ -14,8 +14,10 @@ frame ENU (REP 103); the environment's pixel ``(px, py)`` is ``(512 + x / 0.2, 5
     z(t)   = 3 + 0.4 sin(0.21 t + 0.3)                       [m]
     yaw(t) = 0.8 sin(0.05 t) + 0.35 sin(0.23 t + 1.3)        [rad]
 
-A frame is the 19.2 m x 14.4 m footprint of a 48x36 camera (at z = 3 m) sampled at 2x resolution with
-:func:`snet_ros.sim.sample_retina` (rotation ``yaw``, zoom ``3 / z``), area-averaged down to 48x36.
+A frame is the 19.2 m x 14.4 m footprint of a 48x36 camera (at z = 3 m), sampled at 2x
+resolution with :func:`snet_ros.sim.sample_retina` (rotation ``yaw``, zoom ``3 / z``) and
+area-averaged down to 48x36. (A 1-retina-pixel move per 0.5 s at top speed keeps consecutive
+frames predictable: identity beats the patch mean, as on real footage.)
 
 The recordings
 --------------

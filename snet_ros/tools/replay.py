@@ -89,8 +89,8 @@ def build_parser():
                      help='SNet receptive field counts (9 16)')
     fit.add_argument('--motors', type=int, default=9, help='SNet movement fields (9)')
     fit.add_argument('--hidden', type=int, default=9, help='hidden units of the NNets (9)')
-    fit.add_argument('--max-iter', type=int, default=300,
-                     help='iteration cap of SNet and the tanh NNet (300)')
+    fit.add_argument('--max-iter', type=int, default=None,
+                     help='iteration cap of SNet and the tanh NNet (default: their own)')
     fit.add_argument('--no-baselines', action='store_true', help='fit only the SNets')
     fit.add_argument('--val-fraction', type=float, default=0.1, help='(0.1)')
     fit.add_argument('--test-fraction', type=float, default=0.2, help='(0.2)')
@@ -129,7 +129,7 @@ def _check_opts(opts):
     if len(opts.retina) not in (1, 2) or min(opts.retina) < 1:
         raise ReplayError(f'--retina: expected N or H W >= 1, got {opts.retina}')
     for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks'):
-        if getattr(opts, name) < 1:
+        if getattr(opts, name) is not None and getattr(opts, name) < 1:
             raise ReplayError(f'--{name.replace("_", "-")}: must be >= 1')
     if min(opts.sensors) < 1:
         raise ReplayError(f'--sensors: must be >= 1, got {opts.sensors}')
@@ -305,15 +305,15 @@ def _make_models(opts, n_actions, retina):
     from snet_ros.core.baselines import (IdentityPredictor, LinearNNet, PatchMeanPredictor,
                                          TanhNNet)
     from snet_ros.core.model import SNet
+    cap = {} if opts.max_iter is None else {'max_iter': opts.max_iter}
     models = {}
     for k in dict.fromkeys(opts.sensors):
         models[f'snet_{k}'] = SNet(n_sensors=k, n_motors=opts.motors, n_actions=n_actions,
-                                   retina_shape=retina, max_iter=opts.max_iter,
-                                   random_state=opts.seed)
+                                   retina_shape=retina, random_state=opts.seed, **cap)
     if not opts.no_baselines:
         models['linear_nnet'] = LinearNNet(n_hidden=opts.hidden, n_actions=n_actions)
         models['tanh_nnet'] = TanhNNet(n_hidden=opts.hidden, n_actions=n_actions,
-                                       max_iter=opts.max_iter, random_state=opts.seed)
+                                       random_state=opts.seed, **cap)
         models['identity'] = IdentityPredictor(n_actions=n_actions)
         models['patch_mean'] = PatchMeanPredictor(n_actions=n_actions)
     return models
