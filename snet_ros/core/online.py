@@ -1,0 +1,712 @@
+"""Online SNet: update S, M and P from each new triplet with bounded memory and forgetting.
+
+The batch solver (:mod:`snet_ros.core._solver`) minimises the loss of eq. (3) over a fixed set of
+triplets. Online, the target is the exponentially forgotten loss over the stream seen so far::
+
+    L_t(S, M, P) = 1/2 sum_{i <= t, t - i < N_b} lambda^(t - i) || S^T P^{a_i} S x_i - y_i ||^2,
+
+with ``lambda`` the forgetting factor and ``N_b`` the buffer size (a triplet older than ``N_b``
+has weight below ``lambda^N_b`` and is dropped).
+
+Design
+------
+- **Replay buffer** (ring of the last ``N_b`` triplets, with their stream index): it holds all
+  the data the S block needs. A triplet's weight ``lambda^(t - i)`` is recomputed from its index,
+  so forgetting costs nothing per triplet. Since the model is linear in ``x``, the weighted loss
+  is the plain loss on ``(sqrt(w) x, sqrt(w) y)``, and the S block reuses the batch solver's
+  L-BFGS-B (:func:`snet_ros.core._solver.minimise_S`) on that rescaled buffer.
+- **Code statistics** ``A_a = sum w o0 o0^T`` and ``B_a = sum w o0 o1^T`` (``o = S x``, ns x ns
+  per action), kept equal to the buffer's with the current S: every triplet ages them by
+  ``lambda`` and adds a rank-1 term, an evicted triplet subtracts its own. They are recomputed
+  from the buffer after each S step (which also clears rounding drift). With them the P and M
+  blocks are exact convex quadratics that never touch an image, so each triplet gets a few
+  FISTA steps on P and M (O(Nm nm ns^2) each, independent of Ns and of the stream length).
+- **S every** ``s_every`` **triplets**: ``s_steps`` L-BFGS-B iterations on the weighted buffer,
+  O(N_b Ns ns) per evaluation.
+
+Memory bound (float64)::
+
+    buffer: 2 N_b Ns + 2 N_b          statistics: 2 Nm ns^2 + Nm
+    parameters: ns Ns + Nm nm + nm ns^2
+
+For 15x15, 9 RFs, 9 MFs, 81 actions and ``N_b = 3000``: 10.8 MB of buffer and 0.1 MB of
+statistics; nothing grows with the number of triplets seen (``history_`` keeps the last 1000
+records). The pixel-space alternative (``x x^T`` per action, 81 x 225^2) would be 33 MB per matrix
+at 15x15 but 10.9 GB at 64x64, so the buffer is what scales.
+
+New actions
+-----------
+An action id ``>= n_actions_`` (a move the quantiser had not seen when the model was made) grows
+``M`` by one row per new id (ids skipped in between get rows too). A new row starts as the MF
+activation of the nearest known action by motion vector when ``motion`` is given and some known
+action has one, else as the mean row of the actions seen so far. ``M`` is then rescaled to the
+gauge of the new action count, with ``P`` compensating, so known actions' predictions do not
+change. Every growth is logged and listed in ``grown_actions_``; ``new_actions='error'`` raises
+instead.
+"""
+
+import logging
+import math
+import time
+
+import numpy as np
+
+from . import _solver
+from .base import PredictorMixin
+from .errors import ModelFileError
+from .persistence import load_npz, save_npz_atomic
+from .validation import (check_actions, check_images, check_is_fitted, check_random_state,
+                         check_triplets)
+
+__all__ = ['OnlineSNet']
+
+_LOG = logging.getLogger(__name__)
+_KIND = 'snet_ros.OnlineSNet'
+_VERSION = 1
+_HISTORY_SIZE = 1000
+
+
+def _gauge_M(M, P, m_norm):
+    """Rescale ``M`` to Frobenius norm ``m_norm``; ``P`` compensates (predictions unchanged)."""
+    c = np.linalg.norm(M) / m_norm
+    if c > 0:
+        M /= c
+        P *= c
+
+
+def _gauge_S(S, P, s_norm):
+    """Rescale ``S`` to Frobenius norm ``s_norm``; ``P`` compensates (predictions unchanged)."""
+    c = np.linalg.norm(S) / s_norm
+    if c > 0:
+        S /= c
+        P *= c * c
+
+
+def _fista(x, grad, loss, step, n_steps):
+    """Projected FISTA on ``x >= 0`` with function-value restart (as the batch solver's)."""
+    x = np.maximum(x, 0.0)
+    y, t, f_x = x, 1.0, loss(x)
+    for _ in range(n_steps):
+        x_new = np.maximum(y - step * grad(y), 0.0)
+        f_new = loss(x_new)
+        if f_new > f_x:          # restart: drop the momentum, take a plain step from x
+            x_new = np.maximum(x - step * grad(x), 0.0)
+            f_new = loss(x_new)
+            t, y = 1.0, x_new
+        else:
+            t_new = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * t * t))
+            y = x_new + ((t - 1.0) / t_new) * (x_new - x)
+            t = t_new
+        x, f_x = x_new, f_new
+    return x
+
+
+def step_P(P, M, G, A, B, n_steps):
+    """``n_steps`` FISTA steps on ``P >= 0`` of the code-statistics loss, M and S fixed.
+
+    The same block and step rule as :func:`snet_ros.core._solver.solve_P` (exact Lipschitz
+    constant ``lambda_max(K) lambda_max(G)``, ``K = sum_a m_a m_a^T (x) A_a``), written with
+    matrix products only: it runs once per triplet, where einsum's path search would dominate.
+    """
+    nm, ns = P.shape[0], P.shape[1]
+    na = M.shape[0]
+    MM = (M[:, :, None] * M[:, None, :]).reshape(na, nm * nm)
+    K = (MM.T @ A.reshape(na, ns * ns)).reshape(nm, nm, ns, ns)
+    K = K.transpose(0, 2, 1, 3).reshape(nm * ns, nm * ns)
+    lip = float(np.linalg.eigvalsh(K)[-1]) * float(np.linalg.eigvalsh(G)[-1])
+    if not lip > 0:
+        return P
+    Bt = B.transpose(0, 2, 1)
+
+    def predictors(Pm):
+        return (M @ Pm.reshape(nm, ns * ns)).reshape(na, ns, ns)
+
+    def grad(Pm):
+        dPa = G @ predictors(Pm) @ A - Bt
+        return (M.T @ dPa.reshape(na, ns * ns)).reshape(nm, ns, ns)
+
+    def loss(Pm):
+        Pa = predictors(Pm)
+        return 0.5 * float(np.vdot(G @ Pa @ A, Pa)) - float(np.vdot(Pa, Bt))
+
+    return _fista(P, grad, loss, 1.0 / lip, n_steps)
+
+
+def step_M(M, P, G, A, B, n_steps):
+    """``n_steps`` FISTA steps on ``M >= 0``, P and S fixed; rows decouple with exact steps.
+
+    The block of :func:`snet_ros.core._solver.solve_M` in matrix products: row ``a`` has
+    Hessian ``H_a[j, k] = tr(G P_j A_a P_k^T)`` and linear term ``g_a[j] = tr(P_j B_a)``.
+    Rows whose Hessian vanishes (actions without data) are left unchanged.
+    """
+    nm, ns = P.shape[0], P.shape[1]
+    na = M.shape[0]
+    Pf = P.reshape(nm, ns * ns)
+    C = (G @ P)[None] @ A[:, None]                              # (Nm, nm, ns, ns): G P_j A_a
+    H = C.reshape(na, nm, ns * ns) @ Pf.T                       # (Nm, nm, nm)
+    g = B.transpose(0, 2, 1).reshape(na, ns * ns) @ Pf.T        # (Nm, nm)
+    lip = np.linalg.eigvalsh(H)[:, -1]
+    active = lip > 1e-12 * max(1.0, float(lip.max(initial=0.0)))
+    if not np.any(active):
+        return M
+    Ha, ga, step = H[active], g[active], 1.0 / lip[active][:, None]
+
+    def grad(Mr):
+        return (Ha @ Mr[:, :, None])[:, :, 0] - ga
+
+    def loss(Mr):
+        return float(0.5 * np.vdot(Mr, (Ha @ Mr[:, :, None])[:, :, 0]) - np.vdot(ga, Mr))
+
+    M = M.copy()
+    M[active] = _fista(M[active], grad, loss, step, n_steps)
+    return M
+
+
+def _add_outer(A, actions, U, V, weights):
+    """``A[a_i] += w_i u_i v_i^T`` for every row ``i`` (repeated actions accumulate)."""
+    if U.shape[0] == 1:
+        A[actions[0]] += weights[0] * np.outer(U[0], V[0])
+    else:
+        np.add.at(A, actions, np.einsum('n,nr,nt->nrt', weights, U, V))
+
+
+class OnlineSNet(PredictorMixin):
+    """SNet updated from a stream of triplets, with forgetting and a bounded replay buffer.
+
+    Each :meth:`partial_fit` call ages the statistics by ``forgetting`` per triplet, adds the new
+    triplets, takes ``p_steps`` and ``m_steps`` accelerated projected gradient steps on the P and
+    M blocks of the forgotten loss (see the module docstring), and every ``s_every`` triplets
+    ``s_steps`` L-BFGS-B iterations on S over the weighted buffer.
+
+    Parameters
+    ----------
+    n_sensors : int, default=9
+        Number of receptive fields ``ns``.
+    n_motors : int, default=9
+        Number of movement fields ``nm``.
+    n_actions : int, optional
+        Initial size of the action space (it grows when larger ids arrive); the first batch's
+        ``max(actions) + 1`` if None.
+    retina_shape : tuple of int, optional
+        ``(height, width)``, kept for drawing maps.
+    forgetting : float, default=0.999
+        ``lambda`` in (0, 1]: a triplet ``k`` triplets old has weight ``lambda^k``
+        (``1 / (1 - lambda)`` triplets of effective memory; 1 is a sliding window).
+    buffer_size : int, default=3000
+        ``N_b``, the most triplets kept; older ones are dropped.
+    p_steps, m_steps : int, default=5
+        FISTA steps on P and M per :meth:`partial_fit` call.
+    s_every : int, default=20
+        Triplets between S steps.
+    s_steps : int, default=4
+        L-BFGS-B iterations per S step.
+    warmup : int, default=200
+        No parameter is updated until the buffer holds this many triplets (a few triplets would
+        pull P and M of a batch-fitted model onto them).
+    s_norm, m_norm : float, optional
+        Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions_)`` if None
+        (the latter follows the action count as it grows), as in :class:`SNet`.
+    init : {'partition', 'uniform'}, default='partition'
+        Starting point when not made by :meth:`from_batch` (see :class:`SNet`).
+    init_noise : float, default=0.01
+    new_actions : {'grow', 'error'}, default='grow'
+        What an action id ``>= n_actions_`` does: grow ``M`` (see the module docstring) or raise
+        ``ValueError``.
+    random_state : None, int or numpy.random.Generator, default=0
+        Only used for the starting point.
+
+    Attributes
+    ----------
+    S_ : ndarray of shape (n_sensors, Ns)
+    M_ : ndarray of shape (n_actions_, n_motors)
+    P_ : ndarray of shape (n_motors, n_sensors, n_sensors)
+    code_xx_, code_xy_ : ndarray of shape (n_actions_, n_sensors, n_sensors)
+        Forgotten code statistics ``A_a`` and ``B_a`` of the buffer under the current S.
+    action_weight_ : ndarray of shape (n_actions_,)
+        Forgotten triplet count per action, ``sum_i w_i [a_i = a]`` over the buffer.
+    n_pixels_, n_actions_ : int
+    n_seen_ : int
+        Triplets received so far.
+    n_s_steps_ : int
+        S steps taken.
+    grown_actions_ : list of dict
+        ``{'action', 'at_triplet', 'init'}`` for each action added after the start.
+    history_ : list of dict
+        After each S step: ``n_seen``, ``buffer_rmse`` (weighted RMSE on the buffer),
+        ``time_s``; the last 1000 records.
+    """
+
+    _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'forgetting',
+                    'buffer_size', 'p_steps', 'm_steps', 's_every', 's_steps', 'warmup',
+                    's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 'random_state')
+
+    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
+                 forgetting=0.999, buffer_size=3000, p_steps=5, m_steps=5, s_every=20,
+                 s_steps=4, warmup=200, s_norm=None, m_norm=None, init='partition',
+                 init_noise=0.01, new_actions='grow', random_state=0):
+        self.n_sensors = n_sensors
+        self.n_motors = n_motors
+        self.n_actions = n_actions
+        self.retina_shape = retina_shape
+        self.forgetting = forgetting
+        self.buffer_size = buffer_size
+        self.p_steps = p_steps
+        self.m_steps = m_steps
+        self.s_every = s_every
+        self.s_steps = s_steps
+        self.warmup = warmup
+        self.s_norm = s_norm
+        self.m_norm = m_norm
+        self.init = init
+        self.init_noise = init_noise
+        self.new_actions = new_actions
+        self.random_state = random_state
+
+    # -- configuration ----------------------------------------------------------------------------
+
+    def get_params(self):
+        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+        params = {name: getattr(self, name) for name in self._PARAM_NAMES}
+        if isinstance(params['random_state'], np.random.Generator):
+            params['random_state'] = None
+        if params['retina_shape'] is not None:
+            params['retina_shape'] = [int(v) for v in params['retina_shape']]
+        for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
+                     's_steps', 'warmup'):
+            params[name] = int(params[name])
+        return params
+
+    def _check_params(self, caller):
+        for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
+                     's_steps'):
+            value = getattr(self, name)
+            if not isinstance(value, (int, np.integer)) or value < 1:
+                msg = f'{caller}: {name} must be a positive integer, got {value!r}'
+                raise ValueError(msg)
+        if not isinstance(self.warmup, (int, np.integer)) or self.warmup < 0:
+            msg = f'{caller}: warmup must be an integer >= 0, got {self.warmup!r}'
+            raise ValueError(msg)
+        if not (isinstance(self.forgetting, (int, float, np.floating))
+                and 0.0 < self.forgetting <= 1.0):
+            msg = f'{caller}: forgetting must be in (0, 1], got {self.forgetting!r}'
+            raise ValueError(msg)
+        if self.new_actions not in ('grow', 'error'):
+            msg = f"{caller}: new_actions must be 'grow' or 'error', got {self.new_actions!r}"
+            raise ValueError(msg)
+        if self.init not in ('partition', 'uniform'):
+            msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
+            raise ValueError(msg)
+        for name in ('s_norm', 'm_norm'):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                msg = f'{caller}: {name} must be > 0 or None, got {value!r}'
+                raise ValueError(msg)
+
+    def _s_norm(self):
+        return float(self.s_norm or math.sqrt(self.n_sensors))
+
+    def _m_norm(self):
+        return float(self.m_norm or math.sqrt(self.n_actions_))
+
+    # -- state ------------------------------------------------------------------------------------
+
+    def _allocate(self, n_pixels, n_actions, S, M, P):
+        """Set the parameters and empty statistics and buffer."""
+        ns, nb = self.n_sensors, int(self.buffer_size)
+        self.S_, self.M_, self.P_ = S, M, P
+        self.n_pixels_, self.n_actions_ = int(n_pixels), int(n_actions)
+        self.code_xx_ = np.zeros((n_actions, ns, ns))
+        self.code_xy_ = np.zeros((n_actions, ns, ns))
+        self.action_weight_ = np.zeros(n_actions)
+        self._yy = 0.0
+        self._buf_x = np.zeros((nb, n_pixels))
+        self._buf_y = np.zeros((nb, n_pixels))
+        self._buf_a = np.full(nb, -1, dtype=np.int64)
+        self._buf_t = np.full(nb, -1, dtype=np.int64)
+        self._buf_count = np.zeros(n_actions, dtype=np.int64)   # triplets per action
+        self._buf_len = 0
+        self._buf_head = 0          # next slot to write (the oldest once the ring is full)
+        self._motion_sum = None     # (n_actions, d) running motion sums, when motion is given
+        self._motion_count = np.zeros(n_actions)
+        self.n_seen_ = 0
+        self.n_s_steps_ = 0
+        self._since_s = 0
+        self.grown_actions_ = []
+        self.history_ = []
+
+    def _init_from_scratch(self, n_pixels, n_actions):
+        rng = check_random_state(self.random_state)
+        state = _solver.init_state(n_pixels, n_actions, self.n_sensors, self.n_motors, rng,
+                                   noise=self.init_noise, init=self.init,
+                                   s_norm=self._s_norm(), m_norm=float(
+                                       self.m_norm or math.sqrt(n_actions)))
+        self._allocate(n_pixels, n_actions, state.S, state.M, state.P)
+
+    @classmethod
+    def from_batch(cls, model, I0=None, I1=None, actions=None, **params):
+        """An online model that starts from a fitted :class:`SNet` (or OnlineSNet) ``model``.
+
+        Parameters
+        ----------
+        model : SNet
+            Fitted; its ``S_``, ``M_``, ``P_`` are copied, and ``n_sensors``, ``n_motors``,
+            ``retina_shape``, ``s_norm`` and ``m_norm`` default to its own.
+        I0, I1 : array-like of shape (n, Ns), optional
+        actions : array-like of int of shape (n,), optional
+            Triplets (typically the batch training set, in its order) to preload into the buffer
+            and statistics, as if streamed, without updating the parameters. Without them the
+            buffer starts empty and updates wait for ``warmup`` triplets.
+        **params
+            Other constructor arguments.
+        """
+        caller = 'OnlineSNet.from_batch'
+        check_is_fitted(model, 'S_', caller)
+        S, M, P = (np.array(a, dtype=np.float64) for a in (model.S_, model.M_, model.P_))
+        for name in ('n_sensors', 'n_motors', 'retina_shape', 's_norm', 'm_norm'):
+            if name not in params and hasattr(model, name):
+                params[name] = getattr(model, name)
+        if params.get('n_sensors', S.shape[0]) != S.shape[0] or \
+                params.get('n_motors', M.shape[1]) != M.shape[1]:
+            msg = (f'{caller} (params): n_sensors and n_motors must match the model '
+                   f'({S.shape[0]}, {M.shape[1]})')
+            raise ValueError(msg)
+        params.setdefault('n_actions', int(M.shape[0]))
+        online = cls(**params)
+        online._check_params(caller)
+        online._allocate(S.shape[1], M.shape[0], S, M, P)
+        if I0 is not None or I1 is not None or actions is not None:
+            if I0 is None or I1 is None or actions is None:
+                msg = f'{caller} (I0, I1, actions): give all three or none'
+                raise ValueError(msg)
+            X, Y, acts = check_triplets(I0, I1, actions, caller, n_pixels=S.shape[1],
+                                        n_actions=M.shape[0])
+            online._ingest(X, Y, acts)
+        return online
+
+    # -- the stream -------------------------------------------------------------------------------
+
+    def partial_fit(self, I0, I1, actions, motion=None):
+        """Update the model from one triplet or a mini-batch of consecutive triplets.
+
+        Parameters
+        ----------
+        I0, I1 : array-like of shape (n, Ns) or (Ns,)
+            Images before and after the move (one triplet may be given as 1-D rows).
+        actions : array-like of int of shape (n,), or int
+            Action ids; ids ``>= n_actions_`` grow the model (see ``new_actions``).
+        motion : array-like of shape (n, d) or (d,), optional
+            Motion vectors of the moves, used to initialise the MF of a new action from the
+            nearest known action.
+
+        Returns
+        -------
+        self
+        """
+        caller = 'OnlineSNet.partial_fit'
+        self._check_params(caller)
+        if np.ndim(I0) == 1 and np.ndim(I1) == 1 and np.ndim(actions) == 0:
+            I0, I1, actions = np.asarray(I0)[None], np.asarray(I1)[None], np.asarray(actions)[None]
+            if motion is not None and np.ndim(motion) == 1:
+                motion = np.asarray(motion)[None]
+        fitted = getattr(self, 'S_', None) is not None
+        X, Y, acts = check_triplets(I0, I1, actions, caller,
+                                    n_pixels=self.n_pixels_ if fitted else None)
+        if motion is not None:
+            motion = check_images(motion, 'motion', caller)
+            if motion.shape[0] != X.shape[0]:
+                msg = (f'{caller} (motion): expected {X.shape[0]} rows like I0, '
+                       f'got {motion.shape[0]}')
+                raise ValueError(msg)
+            if fitted and self._motion_sum is not None and \
+                    motion.shape[1] != self._motion_sum.shape[1]:
+                msg = (f'{caller} (motion): expected {self._motion_sum.shape[1]} columns, '
+                       f'got {motion.shape[1]}')
+                raise ValueError(msg)
+        if not fitted:
+            n_actions = int(self.n_actions or 0)
+            if self.new_actions == 'error' and self.n_actions is not None and \
+                    acts.max() >= n_actions:
+                self._raise_new_action(caller, acts, n_actions)
+            self._init_from_scratch(X.shape[1], max(n_actions, int(acts.max()) + 1))
+        elif acts.max() >= self.n_actions_:
+            if self.new_actions == 'error':
+                self._raise_new_action(caller, acts, self.n_actions_)
+            self._grow(acts, motion)
+        self._ingest(X, Y, acts, motion)
+        if self._buf_len >= self.warmup:
+            self._update_P_M()
+            self._since_s += X.shape[0]
+            if self._since_s >= self.s_every:
+                self._since_s = 0
+                self._update_S()
+        return self
+
+    @staticmethod
+    def _raise_new_action(caller, acts, n_actions):
+        msg = (f'{caller} (actions): action id {int(acts.max())} is out of range '
+               f"[0, {n_actions}); use new_actions='grow' to add it")
+        raise ValueError(msg)
+
+    def _grow(self, acts, motion):
+        """Add rows to M and the statistics for the ids ``>= n_actions_`` in ``acts``."""
+        old, new = self.n_actions_, int(acts.max()) + 1
+        seen = self.action_weight_ > 0
+        mean_row = self.M_[seen].mean(axis=0) if np.any(seen) else self.M_.mean(axis=0)
+        rows = np.tile(mean_row, (new - old, 1))
+        labels = ['mean'] * (new - old)
+        known = None
+        if motion is not None and self._motion_sum is not None:
+            known = np.flatnonzero(self._motion_count > 0)
+        for a in range(old, new):
+            hits = np.flatnonzero(acts == a)
+            if hits.size and known is not None and known.size:
+                vec = motion[hits].mean(axis=0)
+                means = self._motion_sum[known] / self._motion_count[known, None]
+                nearest = int(known[np.argmin(np.sum((means - vec) ** 2, axis=1))])
+                rows[a - old] = self.M_[nearest]
+                labels[a - old] = f'nearest:{nearest}'
+        ns = self.n_sensors
+        self.M_ = np.vstack([self.M_, rows])
+        self.code_xx_ = np.concatenate([self.code_xx_, np.zeros((new - old, ns, ns))])
+        self.code_xy_ = np.concatenate([self.code_xy_, np.zeros((new - old, ns, ns))])
+        self.action_weight_ = np.concatenate([self.action_weight_, np.zeros(new - old)])
+        self._motion_count = np.concatenate([self._motion_count, np.zeros(new - old)])
+        self._buf_count = np.concatenate([self._buf_count, np.zeros(new - old, dtype=np.int64)])
+        if self._motion_sum is not None:
+            self._motion_sum = np.vstack([self._motion_sum,
+                                          np.zeros((new - old, self._motion_sum.shape[1]))])
+        self.n_actions_ = new
+        _gauge_M(self.M_, self.P_, self._m_norm())
+        for a, label in zip(range(old, new), labels):
+            self.grown_actions_.append({'action': a, 'at_triplet': int(self.n_seen_),
+                                        'init': label})
+            _LOG.info('OnlineSNet: new action %d at triplet %d, MF row from %s', a,
+                      self.n_seen_, label)
+
+    def _ingest(self, X, Y, acts, motion=None):
+        """Age the statistics, drop what leaves the buffer, add the new triplets (no update)."""
+        n, nb, lam = X.shape[0], int(self.buffer_size), float(self.forgetting)
+        if motion is not None:
+            if self._motion_sum is None:
+                self._motion_sum = np.zeros((self.n_actions_, motion.shape[1]))
+            np.add.at(self._motion_sum, acts, motion)
+            np.add.at(self._motion_count, acts, 1.0)
+        if n > nb:  # only the last nb can stay; the others would be dropped at once
+            X, Y, acts = X[-nb:], Y[-nb:], acts[-nb:]
+        stamps = self.n_seen_ + (n - X.shape[0]) + np.arange(X.shape[0])
+        self.n_seen_ += n
+        if lam < 1.0:
+            decay = lam ** n
+            self.code_xx_ *= decay
+            self.code_xy_ *= decay
+            self.action_weight_ *= decay
+            self._yy *= decay
+        k = X.shape[0]
+        n_evict = max(0, self._buf_len + k - nb)
+        if n_evict:
+            slots = (self._buf_head - self._buf_len + np.arange(n_evict)) % nb   # the oldest
+            gone = self._buf_a[slots]
+            self._accumulate(self._buf_x[slots], self._buf_y[slots], gone,
+                             self._buf_t[slots], sign=-1.0)
+            np.subtract.at(self._buf_count, gone, 1)
+            # an action with no triplet left has statistics that are rounding noise, not ~0:
+            # its M row would get a step 1 / lambda_max(noise); make them exactly 0
+            empty = gone[self._buf_count[gone] == 0]
+            self.code_xx_[empty] = 0.0
+            self.code_xy_[empty] = 0.0
+            self.action_weight_[empty] = 0.0
+        slots = (self._buf_head + np.arange(k)) % nb
+        self._buf_x[slots], self._buf_y[slots] = X, Y
+        self._buf_a[slots], self._buf_t[slots] = acts, stamps
+        self._buf_head = int((self._buf_head + k) % nb)
+        self._buf_len = min(nb, self._buf_len + k)
+        np.add.at(self._buf_count, acts, 1)
+        self._accumulate(X, Y, acts, stamps, sign=1.0)
+
+    def _weights(self, stamps):
+        return float(self.forgetting) ** (self.n_seen_ - 1 - stamps).astype(np.float64)
+
+    def _accumulate(self, X, Y, acts, stamps, sign):
+        w = sign * self._weights(stamps)
+        O0, O1 = X @ self.S_.T, Y @ self.S_.T
+        _add_outer(self.code_xx_, acts, O0, O0, w)
+        _add_outer(self.code_xy_, acts, O0, O1, w)
+        np.add.at(self.action_weight_, acts, w)
+        self._yy += float(np.dot(w, np.einsum('ij,ij->i', Y, Y)))
+
+    def _update_P_M(self):
+        """A few FISTA steps on P, then on M, of the forgotten loss (from the statistics)."""
+        G = self.S_ @ self.S_.T
+        A, B = self.code_xx_, self.code_xy_
+        P = self.P_
+        n_p = int(self.p_steps)
+        if not np.any(P):  # from scratch: start inside the orthant, as the batch solver does
+            P, n_p = P + 1e-3, 4 * n_p
+        self.P_ = step_P(P, self.M_, G, A, B, n_p)
+        self.M_ = step_M(self.M_, self.P_, G, A, B, int(self.m_steps))
+        _gauge_M(self.M_, self.P_, self._m_norm())
+
+    def buffer_data(self):
+        """The buffer in stream order: ``(I0, I1, actions, weights)``.
+
+        ``weights[i] = forgetting^(n_seen_ - 1 - index_i)``, 1 for the newest triplet.
+        """
+        check_is_fitted(self, 'S_', 'OnlineSNet.buffer_data')
+        nb = int(self.buffer_size)
+        start = (self._buf_head - self._buf_len) % nb
+        slots = (start + np.arange(self._buf_len)) % nb
+        return (self._buf_x[slots], self._buf_y[slots], self._buf_a[slots],
+                self._weights(self._buf_t[slots]))
+
+    def _update_S(self):
+        """L-BFGS-B on S over the weighted buffer, then refresh the statistics from it."""
+        t0 = time.perf_counter()
+        X, Y, acts, w = self.buffer_data()
+        root = np.sqrt(w)[:, None]
+        data = _solver.prepare_data(X * root, Y * root, acts, self.n_actions_)
+        state = _solver.SolverState(self.S_, self.M_, self.P_)
+        loss = _solver.minimise_S(state, _solver.action_predictors(self.M_, self.P_), data,
+                                  int(self.s_steps))
+        S, P = state.S, self.P_.copy()
+        _gauge_S(S, P, self._s_norm())
+        self.S_, self.P_ = S, P
+        self.code_xx_, self.code_xy_ = _solver.code_stats(S, data)
+        self.action_weight_ = np.bincount(acts, weights=w, minlength=self.n_actions_)
+        self._yy = data.yy
+        self.n_s_steps_ += 1
+        wsum = float(w.sum())
+        self.history_.append({
+            'n_seen': int(self.n_seen_),
+            'buffer_rmse': float(math.sqrt(max(2.0 * loss, 0.0) / (wsum * self.n_pixels_))),
+            'time_s': time.perf_counter() - t0})
+        del self.history_[:-_HISTORY_SIZE]
+
+    # -- prediction -------------------------------------------------------------------------------
+
+    def predict(self, I0, actions):
+        """Predicted images after the moves.
+
+        Parameters
+        ----------
+        I0 : array-like of shape (n, Ns)
+        actions : array-like of int of shape (n,)
+            Ids in ``[0, n_actions_)``.
+
+        Returns
+        -------
+        ndarray of shape (n, Ns)
+        """
+        caller = 'OnlineSNet.predict'
+        check_is_fitted(self, 'S_', caller)
+        I0 = check_images(I0, 'I0', caller, self.n_pixels_)
+        actions = check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
+        Pa = _solver.action_predictors(self.M_, self.P_)
+        codes = I0 @ self.S_.T
+        return np.einsum('nrt,nt->nr', Pa[actions], codes) @ self.S_
+
+    def to_snet(self):
+        """A fitted :class:`SNet` holding a copy of the current S, M and P."""
+        from .model import SNet
+        check_is_fitted(self, 'S_', 'OnlineSNet.to_snet')
+        model = SNet(self.n_sensors, self.n_motors, n_actions=self.n_actions_,
+                     retina_shape=self.retina_shape, s_norm=self.s_norm, m_norm=self.m_norm,
+                     random_state=None if isinstance(self.random_state, np.random.Generator)
+                     else self.random_state)
+        model.S_, model.M_, model.P_ = self.S_.copy(), self.M_.copy(), self.P_.copy()
+        model.n_pixels_, model.n_actions_ = self.n_pixels_, self.n_actions_
+        model.n_iter_, model.best_iter_, model.stopped_ = self.n_s_steps_, self.n_s_steps_, True
+        model.history_ = [dict(h) for h in self.history_]
+        return model
+
+    def memory_bytes(self):
+        """Bytes held by the buffer, statistics and parameters (bounded, see module docstring)."""
+        check_is_fitted(self, 'S_', 'OnlineSNet.memory_bytes')
+        arrays = (self._buf_x, self._buf_y, self._buf_a, self._buf_t, self.code_xx_,
+                  self.code_xy_, self.action_weight_, self.S_, self.M_, self.P_,
+                  self._motion_count)
+        extra = 0 if self._motion_sum is None else self._motion_sum.nbytes
+        return int(sum(a.nbytes for a in arrays) + extra)
+
+    # -- persistence ------------------------------------------------------------------------------
+
+    def save(self, path):
+        """Write the model, its statistics and its buffer to ``path`` (npz, atomic, no pickle).
+
+        Loading it and going on with :meth:`partial_fit` gives the same results as never
+        having saved.
+        """
+        check_is_fitted(self, 'S_', 'OnlineSNet.save')
+        X, Y, acts, _ = self.buffer_data()
+        nb = int(self.buffer_size)
+        start = (self._buf_head - self._buf_len) % nb
+        stamps = self._buf_t[(start + np.arange(self._buf_len)) % nb]
+        arrays = {'S': self.S_, 'M': self.M_, 'P': self.P_, 'code_xx': self.code_xx_,
+                  'code_xy': self.code_xy_, 'action_weight': self.action_weight_,
+                  'buffer_I0': X, 'buffer_I1': Y, 'buffer_actions': acts,
+                  'buffer_stamps': stamps, 'motion_count': self._motion_count}
+        if self._motion_sum is not None:
+            arrays['motion_sum'] = self._motion_sum
+        meta = {'n_pixels': self.n_pixels_, 'n_actions': self.n_actions_,
+                'n_seen': self.n_seen_, 'n_s_steps': self.n_s_steps_,
+                'since_s': self._since_s, 'yy': self._yy,
+                'grown_actions': self.grown_actions_, 'history': self.history_}
+        save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=self.get_params(),
+                        extra=meta)
+
+    @classmethod
+    def load(cls, path):
+        """Read a model written by :meth:`save`.
+
+        Raises
+        ------
+        ModelFileError
+            If the file is missing, corrupt, of another kind or version, or inconsistent.
+        """
+        arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
+        config, info = meta['config'], meta['extra']
+        try:
+            model = cls(**config)
+            n_pixels, n_actions = int(info['n_pixels']), int(info['n_actions'])
+            X, Y = arrays['buffer_I0'], arrays['buffer_I1']
+            acts, stamps = arrays['buffer_actions'], arrays['buffer_stamps']
+            S, M, P = arrays['S'], arrays['M'], arrays['P']
+            model._check_params('OnlineSNet.load')
+        except (KeyError, TypeError, ValueError) as err:
+            msg = f'{path}: incomplete or invalid OnlineSNet file ({err})'
+            raise ModelFileError(msg) from err
+        ns, nm, nb = model.n_sensors, model.n_motors, int(model.buffer_size)
+        n_buf = X.shape[0] if X.ndim == 2 else -1
+        expected = {'S': (ns, n_pixels), 'M': (n_actions, nm), 'P': (nm, ns, ns),
+                    'code_xx': (n_actions, ns, ns), 'code_xy': (n_actions, ns, ns),
+                    'action_weight': (n_actions,), 'buffer_I0': (n_buf, n_pixels),
+                    'buffer_I1': (n_buf, n_pixels), 'buffer_actions': (n_buf,),
+                    'buffer_stamps': (n_buf,), 'motion_count': (n_actions,)}
+        for name, shape in expected.items():
+            arr = arrays.get(name)
+            if arr is None or arr.shape != shape or not np.all(np.isfinite(arr)):
+                got = None if arr is None else arr.shape
+                msg = (f'{path}: array {name} has shape {got} or non-finite entries, '
+                       f'expected {shape}')
+                raise ModelFileError(msg)
+        if not 0 <= n_buf <= nb or (n_buf and (acts.min() < 0 or acts.max() >= n_actions)):
+            msg = f'{path}: buffer of {n_buf} triplets does not fit buffer_size={nb}'
+            raise ModelFileError(msg)
+        model._allocate(n_pixels, n_actions, *(np.array(a, dtype=np.float64) for a in (S, M, P)))
+        model.code_xx_ = np.array(arrays['code_xx'], dtype=np.float64)
+        model.code_xy_ = np.array(arrays['code_xy'], dtype=np.float64)
+        model.action_weight_ = np.array(arrays['action_weight'], dtype=np.float64)
+        model._buf_x[:n_buf], model._buf_y[:n_buf] = X, Y
+        model._buf_a[:n_buf] = acts
+        model._buf_t[:n_buf] = stamps
+        model._buf_len, model._buf_head = n_buf, n_buf % nb
+        model._buf_count = np.bincount(acts.astype(np.int64), minlength=n_actions)
+        model._motion_count = np.array(arrays['motion_count'], dtype=np.float64)
+        if 'motion_sum' in arrays:
+            model._motion_sum = np.array(arrays['motion_sum'], dtype=np.float64)
+        model.n_seen_ = int(info['n_seen'])
+        model.n_s_steps_ = int(info['n_s_steps'])
+        model._since_s = int(info['since_s'])
+        model._yy = float(info['yy'])
+        model.grown_actions_ = list(info.get('grown_actions', []))
+        model.history_ = list(info.get('history', []))
+        return model
