@@ -1,0 +1,363 @@
+"""One self-contained HTML report of all the paper's experiments (``snet-experiment report``).
+
+:func:`make_report` runs the experiments (compare XY and RZ, ExpSize, environment type, drone),
+writes ``results.json`` and renders ``report.html`` from those results alone
+(:func:`render_html`): tables from :mod:`snet_ros.experiments.tables`, figures from
+:mod:`snet_ros.viz` embedded as base64 PNG data URIs, no external resources.
+"""
+
+import base64
+import datetime
+import html
+import json
+import platform
+from pathlib import Path
+import time
+
+import numpy as np
+
+from snet_ros.sim import get_protocol
+from snet_ros.viz import figures, maps
+
+from . import compare, drone, size, tables
+from . import environment as environment_exp
+from ._common import FULL, Progress, package_version
+
+__all__ = ['QUICK_REPORT', 'FULL_REPORT', 'run_all', 'render_html', 'make_report',
+           'report_figures']
+
+#: Sizes of ``report --quick`` (measured under 5 minutes on a shared 2-core machine).
+QUICK_REPORT = {'compare': {'runs': 2, 'n_per_action': 20, 'max_iter': 40,
+                            'tanh_max_iter': 150, 'env_size': 512},
+                'size': {'runs': 1, 'n_per_action': 15, 'max_iter': 30, 'env_size': 512},
+                'environment': {'runs': 1, 'n_per_action': 10, 'max_iter': 25, 'env_size': 512},
+                'drone': {'runs': 1, 'max_iter': 30}}
+FULL_REPORT = {'compare': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_action'],
+                           'max_iter': FULL['max_iter']},
+               'size': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_action'],
+                        'max_iter': FULL['max_iter']},
+               'environment': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_action'],
+                               'max_iter': FULL['max_iter']},
+               'drone': {'runs': FULL['runs'], 'max_iter': FULL['max_iter']}}
+
+
+def run_all(quick=False, runs=None, seed=0, environment='texture', recording=None,
+            progress=None):
+    """Run every experiment; return the results dict that the report is made from.
+
+    A failing drone experiment (no recording) is recorded as ``{'skipped': reason}``.
+    """
+    progress = progress if isinstance(progress, Progress) else Progress(progress)
+    plan = {k: dict(v) for k, v in (QUICK_REPORT if quick else FULL_REPORT).items()}
+    if runs is not None:
+        for v in plan.values():
+            v['runs'] = int(runs)
+    results = {}
+    for prot in ('xy', 'rz'):
+        results[f'compare_{prot}'] = compare.run_compare(
+            prot, seed=seed, environment=environment, progress=progress, **plan['compare'])
+    results['size'] = size.run_size('xy', seed=seed, environment=environment,
+                                    progress=progress, **plan['size'])
+    results['environment'] = environment_exp.run_environment(seed=seed, progress=progress,
+                                                             **plan['environment'])
+    try:
+        results['drone'] = drone.run_drone(recording, seed=seed, progress=progress,
+                                           **plan['drone'])
+    except ValueError as err:
+        progress(f'drone: skipped ({err})')
+        results['drone'] = {'experiment': 'drone', 'skipped': str(err)}
+    results['plan'] = plan
+    return results
+
+
+# -- figures ---------------------------------------------------------------------------------
+
+def _png(fig_or_rgb, dpi=80):
+    if isinstance(fig_or_rgb, np.ndarray):
+        data = maps.encode_png(fig_or_rgb)
+    else:
+        data = figures.figure_png_bytes(fig_or_rgb, dpi=dpi)
+    return 'data:image/png;base64,' + base64.b64encode(data).decode('ascii')
+
+
+def _grid_axes(prot):
+    """Tick values and labels of the action grid of a protocol (rows, cols)."""
+    rows, cols = prot.grid_shape
+    grid = prot.action_params.reshape(rows, cols, 2)
+    return dict(row_values=list(grid[:, 0, 1]), col_values=list(grid[0, :, 0]),
+                row_label=prot.axis_labels[1], col_label=prot.axis_labels[0])
+
+
+def _compare_figures(res):
+    prot = get_protocol(res['settings']['protocol'])
+    ex = res['example']
+    shape = tuple(ex['retina_shape'])
+    S, M, P = (np.asarray(ex[k]) for k in ('S', 'M', 'P'))
+    name = {'xy': 'ExpXY', 'rz': 'ExpRZ'}[prot.name]
+    out = []
+    box = {k: v['rmse_runs'] for k, v in res['models'].items()}
+    out.append((f'Fig. 4 ({name}): test RMSE over runs',
+                _png(figures.rmse_boxplot_figure(box, title=f'{name}: RMSE over runs'))))
+    out.append((f'Fig. 5 ({name}): RMSE per pixel, mean over runs',
+                _png(figures.rmse_maps_figure(res['per_pixel_rmse'], shape,
+                                              title=f'{name}: RMSE per pixel'))))
+    out.append((f'Fig. 6 ({name}): receptive fields of run 0 (argmax, Voronoi of centroids)',
+                _png(figures.rf_map_figure(S, shape, voronoi=True,
+                                           title=f'{name}: sensor RFs'))))
+    out.append((f'{name}: RF overlap (hue = blend of RF colours, brightness = total weight)',
+                _png(maps.rf_overlap_map(S, shape, scale=16))))
+    axes = _grid_axes(prot)
+    out.append((f'Fig. 7 ({name}): movement fields of run 0 on the action grid',
+                _png(figures.mf_map_figure(M, prot.grid_shape, title=f'{name}: motor MFs',
+                                           **axes))))
+    first = ex['flows'][0]
+    Pq = np.asarray(first['Pq'])
+    vec = first['params'] if prot.name == 'xy' else None
+    out.append((f"Fig. 8 ({name}), action {first['label']}: predictor P^q",
+                _png(figures.predictor_matrix_figure(Pq, title=f"P^q, {first['label']}"))))
+    out.append((f"Fig. 8 ({name}), action {first['label']}: MF activations",
+                _png(figures.mf_map_figure(M, prot.grid_shape, action=first['action'],
+                                           title='MF activations', **axes))))
+    out.append((f"Fig. 8 ({name}), action {first['label']}: motion flow map",
+                _png(figures.flow_map_figure(S, Pq, shape, threshold=0.25,
+                                             action_name=first['label'], voronoi=True,
+                                             action_vector=vec))))
+    for flow in ex['flows'][1:]:
+        vec = flow['params'] if prot.name == 'xy' else None
+        out.append((f"Fig. 9 ({name}): flow map, action {flow['label']}",
+                    _png(figures.flow_map_figure(S, np.asarray(flow['Pq']), shape,
+                                                 action_name=flow['label'],
+                                                 action_vector=vec), dpi=60)))
+    st = ex['strips']
+    if st['actions']:
+        out.append((f'Fig. 10 ({name}): actual and predicted images (test set)',
+                    _png(figures.prediction_strip_figure(
+                        np.asarray(st['I0']), np.asarray(st['I1']),
+                        {k: np.asarray(v) for k, v in st['pred'].items()}, shape,
+                        row_labels=st['labels'], title=f'{name}: i0, i1 and predictions'))))
+    out.append((f'{name}: SNet training curves (run 0)',
+                _png(figures.training_curves_figure(ex['history'],
+                                                    title=f'{name}: SNet training'))))
+    hist = [h for h in ex.get('nnet_history', []) if 'train_rmse' in h]
+    if hist:
+        out.append((f'{name}: nNNet training curves (run 0)',
+                    _png(figures.training_curves_figure(hist, title=f'{name}: nNNet training'))))
+    return out
+
+
+def _size_figures(res):
+    out = []
+    strips = {}
+    base = None
+    for entry in res['sizes']:
+        ex = entry['example']
+        shape = tuple(ex['retina_shape'])
+        out.append((f"Fig. 11: {entry['n_sensors']} RFs (run 0)",
+                    _png(figures.rf_map_figure(np.asarray(ex['S']), shape, voronoi=True,
+                                               title=f"{entry['n_sensors']} sensor RFs"))))
+        if ex['strips']['actions']:
+            base = ex['strips']
+            strips[f"{entry['n_sensors']} RFs"] = np.asarray(ex['strips']['pred']['SNet'])
+    if base is not None:
+        out.append(('Fig. 11: predictions with each number of RFs (same test triplets)',
+                    _png(figures.prediction_strip_figure(
+                        np.asarray(base['I0']), np.asarray(base['I1']), strips, shape,
+                        row_labels=base['labels'], title='ExpSize: i0, i1 and predictions'))))
+    return out
+
+
+def _environment_figures(res):
+    out = []
+    for label, thumb in res['thumbnails'].items():
+        img = np.clip(np.round(np.asarray(thumb) * 255), 0, 255).astype(np.uint8)
+        img = np.repeat(np.repeat(img, 2, axis=0), 2, axis=1)
+        out.append((f'Environment {label} (96x96 px crop)', _png(img)))
+    for cell in res['cells']:
+        name = {'xy': 'ExpXY', 'rz': 'ExpRZ'}[cell['protocol']]
+        out.append((f"Fig. 12: {cell['environment']}, {name} (converged at iteration "
+                    f"{cell['best_iter_runs'][0]})",
+                    _png(figures.rf_map_figure(np.asarray(cell['S']),
+                                               tuple(cell['retina_shape']),
+                                               title=f"{cell['environment']}, {name}"),
+                         dpi=60)))
+    return out
+
+
+def _drone_figures(res):
+    out = []
+    shape = tuple(res['settings']['retina_shape'])
+    pp = {}
+    strips = {}
+    base = None
+    for entry in res['sizes']:
+        ex = entry['example']
+        ns = entry['n_sensors']
+        out.append((f'Fig. 15: {ns} RFs on the recording (run 0)',
+                    _png(figures.rf_map_figure(np.asarray(ex['S']), shape, voronoi=True,
+                                               title=f'{ns} sensor RFs (recording)'))))
+        pp[f'SNet {ns} RFs'] = entry['per_pixel_rmse']
+        base = ex['strips']
+        strips[f'{ns} RFs'] = np.asarray(ex['strips']['pred'])
+    out.append(('Fig. 15: RMSE per pixel on the recording, mean over runs',
+                _png(figures.rmse_maps_figure(pp, shape, title='Recording: RMSE per pixel'))))
+    if base is not None:
+        out.append(('Fig. 14: actual and predicted images (test blocks)',
+                    _png(figures.prediction_strip_figure(
+                        np.asarray(base['I0']), np.asarray(base['I1']), strips, shape,
+                        row_labels=[f'action {a}' for a in base['actions']],
+                        title='Recording: i0, i1 and predictions'))))
+    ex = res['sizes'][0]['example']
+    out.append((f"Movement fields of {res['sizes'][0]['n_sensors']} RFs model (action ids "
+                'have no grid: laid out in id order)',
+                _png(figures.mf_map_figure(np.asarray(ex['M']), None,
+                                           title='Motor MFs (recording)'))))
+    return out
+
+
+def report_figures(results):
+    """All figures of the report as ``{section: [(caption, data_uri), ...]}``."""
+    out = {}
+    for prot in ('xy', 'rz'):
+        out[f'compare_{prot}'] = _compare_figures(results[f'compare_{prot}'])
+    out['size'] = _size_figures(results['size'])
+    out['environment'] = _environment_figures(results['environment'])
+    if 'skipped' not in results['drone']:
+        out['drone'] = _drone_figures(results['drone'])
+    return out
+
+
+# -- HTML ------------------------------------------------------------------------------------
+
+_CSS = """
+body { font-family: system-ui, sans-serif; margin: 0 auto; max-width: 1200px; padding: 1em 2em;
+       color: #222; line-height: 1.4; }
+h1 { font-size: 1.6em; } h2 { border-bottom: 2px solid #ccc; margin-top: 2em; }
+nav ul { columns: 2; }
+table { border-collapse: collapse; margin: 1em 0 0.3em; font-size: 0.9em; }
+caption { text-align: left; font-weight: bold; padding-bottom: 0.3em; }
+th, td { border: 1px solid #bbb; padding: 0.25em 0.6em; }
+td { text-align: right; font-variant-numeric: tabular-nums; }
+thead th { background: #eee; } tbody th { text-align: left; font-weight: normal; }
+p.note { font-size: 0.85em; color: #555; margin: 0 0 1.2em; max-width: 60em; }
+.figs { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
+figure { margin: 0; border: 1px solid #ddd; padding: 0.4em; background: #fafafa; }
+figure img { display: block; max-width: 100%; height: auto; }
+figcaption { font-size: 0.8em; color: #444; max-width: 30em; padding-top: 0.3em; }
+pre { background: #f4f4f4; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
+.summary { background: #eef6ee; border-left: 4px solid #4a4; padding: 0.5em 1em; }
+.warn { background: #fbf3e6; border-left: 4px solid #c80; padding: 0.5em 1em; }
+"""
+
+_SECTIONS = [
+    ('compare_xy', 'Model comparison, ExpXY (IV-B, Table I/II, Figs. 4-10)'),
+    ('compare_rz', 'Model comparison, ExpRZ (IV-B, Table I/II, Figs. 4-10)'),
+    ('size', 'Influence of sensor size, ExpSize (IV-E, Fig. 11)'),
+    ('environment', 'Influence of environment type (IV-F, Fig. 12)'),
+    ('drone', 'Real recording, 9 vs 16 RFs (IV-G, Figs. 14, 15)'),
+]
+
+
+def _figs_html(items):
+    parts = [f'<figure><img src="{uri}" alt="{html.escape(cap)}">'
+             f'<figcaption>{html.escape(cap)}</figcaption></figure>' for cap, uri in items]
+    return '<div class="figs">' + ''.join(parts) + '</div>'
+
+
+def _settings_html(res):
+    s = {k: v for k, v in res.get('settings', {}).items() if k != 'empty_definition'}
+    wall = res.get('summary', {}).get('wall_s')
+    if wall is not None:
+        s['wall_s'] = round(float(wall), 1)
+    return '<pre>' + html.escape(json.dumps(s, indent=1)) + '</pre>'
+
+
+def _summary_html(key, res):
+    if not key.startswith('compare'):
+        return ''
+    s = res['summary']
+    m = res['models']
+    return (f'<p class="summary">SNet beat both nets in {s["snet_beat_both"]} of {s["runs"]} '
+            f'runs; RFs contiguous in {s["rfs_contiguous"]} of {s["runs"]} runs. Mean test '
+            f'RMSE: SNet {m["SNet"]["rmse_mean"]:.4f}, NNet {m["NNet"]["rmse_mean"]:.4f}, '
+            f'nNNet {m["nNNet"]["rmse_mean"]:.4f}.</p>')
+
+
+def render_html(results, figs=None, meta=None):
+    """The report page (a string) made from ``results`` (and its figures)."""
+    figs = report_figures(results) if figs is None else figs
+    meta = meta or {}
+    quick = meta.get('quick', False)
+    parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
+             '<meta name="viewport" content="width=device-width, initial-scale=1">',
+             '<title>snet_ros experiments report</title>', f'<style>{_CSS}</style></head><body>',
+             '<h1>snet_ros: the SNet paper\'s experiments (TCDS 2016, section IV)</h1>']
+    if quick:
+        parts.append('<p class="warn">Quick report: small data sets, few runs and capped '
+                     'iterations. The numbers show the pipeline works; they are not the '
+                     'paper\'s protocol. Run without <code>--quick</code> for that.</p>')
+    parts.append('<nav><ul>' + ''.join(f'<li><a href="#{k}">{html.escape(t)}</a></li>'
+                                       for k, t in _SECTIONS)
+                 + '<li><a href="#reproduce">Settings and reproduction</a></li></ul></nav>')
+    for key, title in _SECTIONS:
+        res = results[key]
+        parts.append(f'<section id="{key}"><h2>{html.escape(title)}</h2>')
+        if 'skipped' in res:
+            parts.append(f'<p class="warn">Skipped: {html.escape(res["skipped"])}</p></section>')
+            continue
+        parts.append(_summary_html(key, res))
+        for table in tables.tables_for(res):
+            parts.append(table.to_html())
+        parts.append(_figs_html(figs.get(key, [])))
+        parts.append('<details><summary>Settings</summary>' + _settings_html(res)
+                     + '</details></section>')
+    cmd = meta.get('command') or 'snet-experiment report --out DIR' + (' --quick' if quick
+                                                                        else '')
+    info = {'command': cmd, 'seed': meta.get('seed'), 'quick': quick,
+            'plan': results.get('plan'), 'version': package_version(),
+            'python': platform.python_version(), 'numpy': np.__version__,
+            'created': meta.get('created'), 'wall_s': meta.get('wall_s')}
+    parts.append('<section id="reproduce"><h2>Settings and reproduction</h2>'
+                 f'<p>Reproduce with:</p><pre>{html.escape(cmd)}</pre>'
+                 '<p>Run <i>r</i> of every experiment uses seed <code>seed + r</code> for its '
+                 'data and models; built-in environments are generated with '
+                 '<code>random_state=seed</code>. The numbers in the tables are those of '
+                 '<code>results.json</code> next to this file.</p>'
+                 f'<pre>{html.escape(json.dumps(info, indent=1, default=str))}</pre></section>')
+    parts.append('</body></html>')
+    return '\n'.join(parts)
+
+
+def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', recording=None,
+                progress=None, command=None):
+    """Run everything, write ``out_dir/results.json`` and ``out_dir/report.html``.
+
+    Returns
+    -------
+    dict
+        ``{'html': Path, 'json': Path, 'wall_s': float}``
+    """
+    progress = progress if isinstance(progress, Progress) else Progress(progress)
+    t0 = time.perf_counter()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = run_all(quick=quick, runs=runs, seed=seed, environment=environment,
+                      recording=recording, progress=progress)
+    meta = {'quick': bool(quick), 'seed': int(seed), 'command': command,
+            'created': datetime.datetime.now().isoformat(timespec='seconds')}
+    results['meta'] = meta
+    json_path = out / 'results.json'
+    tmp = json_path.with_name('results.json.tmp')
+    tmp.write_text(json.dumps(results, indent=1))
+    tmp.replace(json_path)
+    progress('drawing figures')
+    # Render from the JSON as written, so the page shows exactly what results.json holds.
+    results = json.loads(json_path.read_text())
+    meta['wall_s'] = round(time.perf_counter() - t0, 1)
+    page = render_html(results, meta=meta)
+    html_path = out / 'report.html'
+    tmp = html_path.with_name('report.html.tmp')
+    tmp.write_text(page, encoding='utf-8')
+    tmp.replace(html_path)
+    wall = time.perf_counter() - t0
+    progress(f'wrote {html_path} ({len(page) / 1e6:.1f} MB) in {wall:.0f} s')
+    return {'html': html_path, 'json': json_path, 'wall_s': wall}

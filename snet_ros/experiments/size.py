@@ -1,0 +1,100 @@
+"""ExpSize (paper IV-E, Fig. 11): 9, 16 and 25 receptive fields with nm = 9.
+
+Every size is fitted on the same data in a run (seed ``seed + r``), so sizes are compared on
+equal terms. An RF is **empty** when it wins no pixel of the argmax map
+(:func:`snet_ros.viz.maps.rf_argmax_labels`) or its peak weight is at most ``1e-3`` times the
+largest peak of any RF (:func:`snet_ros.viz.maps.used_rfs`); either way it takes no visible part
+in the encoding. The paper found 0 of 9, 1 of 16 and 7 of 25 empty.
+"""
+
+import time
+
+import numpy as np
+
+from snet_ros.sim import get_protocol, make_splits
+from snet_ros.viz import maps
+
+from ._common import (FULL, Progress, environment_label, fit_snet, load_environment, mean_sd,
+                      package_version)
+from .compare import snet_example
+
+__all__ = ['PAPER_EMPTY', 'EMPTY_DEFINITION', 'empty_rfs', 'run_size']
+
+PAPER_EMPTY = {9: 0, 16: 1, 25: 7}
+EMPTY_DEFINITION = ('Empty RF: wins no pixel of the argmax map, or its peak weight is <= 1e-3 '
+                    'of the largest RF peak. Paper (ExpXY): 0 of 9, 1 of 16, 7 of 25 empty.')
+
+
+def empty_rfs(S, retina_shape, rtol=1e-3):
+    """Ids of the empty RFs of ``S`` (see the module docstring), sorted.
+
+    Parameters
+    ----------
+    S : ndarray of shape (n_sensors, Ns)
+    retina_shape : tuple (h, w)
+    rtol : float, default=1e-3
+
+    Returns
+    -------
+    ids : list of int
+    """
+    S = np.asarray(S, dtype=np.float64)
+    used = set(int(k) for k in maps.used_rfs(S, rtol=rtol))
+    winners = set(int(k) for k in np.unique(maps.rf_argmax_labels(S, retina_shape)) if k >= 0)
+    return sorted(set(range(S.shape[0])) - (used & winners))
+
+
+def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
+             environment='texture', n_per_action=FULL['n_per_action'],
+             max_iter=FULL['max_iter'], n_motors=9, progress=None, env_size=1024):
+    """Run ExpSize; return a JSON-serialisable dict.
+
+    Returns
+    -------
+    result : dict
+        ``sizes``: per number of RFs ``rmse_mean``, ``rmse_std``, ``rmse_runs``,
+        ``empty_runs`` (count per run), ``empty_mean``, ``empty_ids_runs``, ``n_iter_runs``,
+        ``fit_s_runs``, ``paper_empty`` and ``example`` (run 0's model for the figures).
+    """
+    prot = get_protocol(protocol)
+    progress = progress if isinstance(progress, Progress) else Progress(progress)
+    t_start = time.perf_counter()
+    env = load_environment(environment, size=env_size, seed=seed)
+    per_size = {int(ns): {'rmse_runs': [], 'empty_runs': [], 'empty_ids_runs': [],
+                          'n_iter_runs': [], 'fit_s_runs': []} for ns in sizes}
+    for r in range(int(runs)):
+        seed_r = int(seed) + r
+        train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
+        for ns in per_size:
+            log = progress.child(f'size {prot.name} run {r + 1}/{runs} (seed {seed_r}): ')
+            model, secs = fit_snet(train, val, n_sensors=ns, n_motors=n_motors, seed=seed_r,
+                                   max_iter=max_iter)
+            err = model.rmse(test.I0, test.I1, test.actions)
+            empty = empty_rfs(model.S_, model.retina_shape_)
+            entry = per_size[ns]
+            entry['rmse_runs'].append(float(err))
+            entry['empty_runs'].append(len(empty))
+            entry['empty_ids_runs'].append(empty)
+            entry['n_iter_runs'].append(int(model.n_iter_))
+            entry['fit_s_runs'].append(secs)
+            if r == 0:
+                entry['example'] = snet_example(model, prot, test)
+            log(f'{ns} RFs fitted in {secs:.1f} s ({model.n_iter_} iterations), test RMSE '
+                f'{err:.4f}, {len(empty)} empty')
+    out = []
+    for ns, entry in per_size.items():
+        mean, sd = mean_sd(entry['rmse_runs'])
+        entry.update({'n_sensors': ns, 'rmse_mean': mean, 'rmse_std': sd,
+                      'empty_mean': float(np.mean(entry['empty_runs'])),
+                      'paper_empty': PAPER_EMPTY.get(ns)})
+        out.append(entry)
+    settings = {'protocol': prot.name, 'runs': int(runs), 'seed': int(seed),
+                'seeds': [int(seed) + r for r in range(int(runs))],
+                'environment': environment_label(environment), 'n_motors': int(n_motors),
+                'sizes': [int(v) for v in sizes],
+                'n_per_action': {'train': int(n_per_action), 'val': max(1, int(n_per_action) // 2),
+                                 'test': int(n_per_action)},
+                'snet_max_iter': int(max_iter), 'empty_definition': EMPTY_DEFINITION,
+                'version': package_version()}
+    return {'experiment': 'size', 'settings': settings, 'sizes': out,
+            'summary': {'wall_s': time.perf_counter() - t_start}}

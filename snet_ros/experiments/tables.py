@@ -1,0 +1,200 @@
+"""Tables made from experiment results, rendered as text (CLI) or HTML (report).
+
+A :class:`Table` holds already formatted cells, so the terminal and the report show the same
+strings; the tests parse the HTML and compare each cell with the JSON results.
+"""
+
+from dataclasses import dataclass, field
+import html
+import math
+
+__all__ = ['Table', 'fmt_rmse', 'fmt_pm', 'fmt_count', 'fmt_ratio', 'compare_tables',
+           'size_tables', 'environment_tables', 'drone_tables', 'tables_for']
+
+_PROTOCOL_NAME = {'xy': 'ExpXY', 'rz': 'ExpRZ'}
+
+
+@dataclass
+class Table:
+    """A titled table of strings; ``key`` is a stable id (the HTML ``id``)."""
+
+    key: str
+    title: str
+    columns: list
+    rows: list
+    note: str = ''
+    row_keys: list = field(default_factory=list)
+
+    def to_text(self):
+        """Plain text with aligned columns."""
+        cells = [self.columns] + self.rows
+        widths = [max(len(str(row[i])) for row in cells) for i in range(len(self.columns))]
+        line = '  '.join('-' * w for w in widths)
+        out = [self.title, line]
+        for j, row in enumerate(cells):
+            out.append('  '.join(str(c).ljust(w) if i == 0 else str(c).rjust(w)
+                                 for i, (c, w) in enumerate(zip(row, widths))))
+            if j == 0:
+                out.append(line)
+        if self.note:
+            out.append(self.note)
+        return '\n'.join(out)
+
+    def to_html(self):
+        """A ``<table>`` with a caption; first column as row headers."""
+        head = ''.join(f'<th scope="col">{html.escape(str(c))}</th>' for c in self.columns)
+        body = []
+        for row in self.rows:
+            cells = [f'<th scope="row">{html.escape(str(row[0]))}</th>']
+            cells += [f'<td>{html.escape(str(c))}</td>' for c in row[1:]]
+            body.append('<tr>' + ''.join(cells) + '</tr>')
+        note = f'<p class="note">{html.escape(self.note)}</p>' if self.note else ''
+        return (f'<table id="{html.escape(self.key)}"><caption>{html.escape(self.title)}'
+                f'</caption><thead><tr>{head}</tr></thead><tbody>{"".join(body)}</tbody>'
+                f'</table>{note}')
+
+
+def _missing(v):
+    return v is None or (isinstance(v, float) and math.isnan(v))
+
+
+def fmt_rmse(v):
+    """An RMSE with 4 decimals ('n/a' if missing)."""
+    return 'n/a' if _missing(v) else f'{v:.4f}'
+
+
+def fmt_pm(mean, sd):
+    """``mean ± sd`` with 4 decimals."""
+    return 'n/a' if _missing(mean) else f'{mean:.4f} ± {sd:.4f}'
+
+
+def fmt_count(v):
+    """A parameter count (a mean over runs) rounded to an integer."""
+    return 'n/a' if _missing(v) else f'{v:.0f}'
+
+
+def fmt_ratio(a, b):
+    """``a / b`` with 2 decimals ('n/a' if either is missing or b is 0)."""
+    if _missing(a) or _missing(b) or b == 0:
+        return 'n/a'
+    return f'{a / b:.2f}'
+
+
+def compare_tables(result):
+    """Tables I and II (ours beside the paper's), the references and the per-run table."""
+    prot = result['settings']['protocol']
+    exp = _PROTOCOL_NAME.get(prot, prot)
+    models, paper = result['models'], result['paper']
+    rows_def = [('All parameters', 'params_all', 'all', fmt_count),
+                ('Parameters != 0', 'params_nonzero', 'nonzero', fmt_count),
+                ('Parameters >= 1e-3', 'params_ge_1e-3', 'ge_1e-3', fmt_count)]
+    n_runs = result['settings']['runs']
+    tables = []
+    for num, net in (('I', 'NNet'), ('II', 'nNNet')):
+        rows = []
+        for label, key, pkey, fmt in rows_def:
+            ours_s, ours_n = models['SNet'][key], models[net][key]
+            pap_s, pap_n = paper['SNet'][pkey], paper[net][pkey]
+            rows.append([label, fmt(ours_s), fmt(ours_n), fmt_ratio(ours_n, ours_s),
+                         fmt(pap_s), fmt(pap_n), fmt_ratio(pap_n, pap_s)])
+        s, n = models['SNet'], models[net]
+        rows.append(['Average RMSE', fmt_pm(s['rmse_mean'], s['rmse_std']),
+                     fmt_pm(n['rmse_mean'], n['rmse_std']),
+                     fmt_ratio(n['rmse_mean'], s['rmse_mean']),
+                     fmt_rmse(paper['SNet']['rmse']), fmt_rmse(paper[net]['rmse']),
+                     fmt_ratio(paper[net]['rmse'], paper['SNet']['rmse'])])
+        tables.append(Table(
+            key=f'compare-{prot}-table{num}',
+            title=f'Table {num}, {exp}: SNet vs {net} (ours: mean over {n_runs} runs)',
+            columns=['', 'SNet', net, f'{net}/SNet', 'paper SNet', f'paper {net}',
+                     f'paper {net}/SNet'],
+            rows=rows,
+            note=('RMSE is mean ± sample sd over runs (eq. 4, test set); parameter counts are '
+                  'means over runs. Paper values are from its own environment image.'
+                  + (' The paper\'s ExpRZ RMSE row is missing from our copy.'
+                     if paper['SNet']['rmse'] is None else ''))))
+    proto = result.get('prototype', {})
+    rows = []
+    for name in models:
+        m = models[name]
+        rows.append([name, fmt_pm(m['rmse_mean'], m['rmse_std']),
+                     fmt_ratio(m['rmse_mean'], models['SNet']['rmse_mean']),
+                     fmt_rmse(proto.get(name))])
+    tables.append(Table(
+        key=f'compare-{prot}-models', title=f'{exp}: test RMSE of every predictor',
+        columns=['model', 'RMSE', 'RMSE / SNet', 'prototype (gravel, 3 seeds)'], rows=rows,
+        note='identity: i1\' = i0; patch mean: i1\' = mean(i0); oracle warp: i0 warped by the '
+             'true action (pixels from outside i0 get its mean).'))
+    rows = []
+    for rec in result['runs']:
+        rows.append([str(rec['run']), str(rec['seed']), fmt_rmse(rec['rmse']['SNet']),
+                     fmt_rmse(rec['rmse']['NNet']), fmt_rmse(rec['rmse']['nNNet']),
+                     'yes' if rec['snet_beat_both'] else 'no',
+                     'yes' if rec['rfs_contiguous'] else 'no',
+                     str(rec['snet_n_iter']), f"{rec['fit_s']['SNet']:.1f}"])
+    summ = result['summary']
+    tables.append(Table(
+        key=f'compare-{prot}-runs', title=f'{exp}: per run',
+        columns=['run', 'seed', 'SNet RMSE', 'NNet RMSE', 'nNNet RMSE', 'SNet beat both',
+                 'RFs contiguous', 'SNet iterations', 'SNet fit (s)'],
+        rows=rows,
+        note=(f"SNet beat both nets in {summ['snet_beat_both']} of {summ['runs']} runs; "
+              f"RFs contiguous in {summ['rfs_contiguous']} of {summ['runs']} runs "
+              '(each used RF\'s argmax region one 4-connected piece).')))
+    return tables
+
+
+def size_tables(result):
+    """ExpSize: RMSE and empty RFs per number of RFs, beside the paper's counts."""
+    rows = []
+    for entry in result['sizes']:
+        paper = entry.get('paper_empty')
+        rows.append([str(entry['n_sensors']), fmt_pm(entry['rmse_mean'], entry['rmse_std']),
+                     f"{entry['empty_mean']:.1f}", ' '.join(str(v) for v in entry['empty_runs']),
+                     'n/a' if paper is None else str(paper)])
+    return [Table(
+        key='size-table', title=f"ExpSize ({_PROTOCOL_NAME.get(result['settings']['protocol'])}"
+                                f", nm = 9): influence of the number of RFs",
+        columns=['RFs', 'test RMSE', 'empty RFs (mean)', 'empty RFs per run', 'paper empty'],
+        rows=rows, note=result['settings']['empty_definition'])]
+
+
+def environment_tables(result):
+    """Environment type: iterations to convergence and RMSE per environment and protocol."""
+    rows = []
+    for entry in result['cells']:
+        rows.append([entry['environment'], _PROTOCOL_NAME.get(entry['protocol']),
+                     f"{entry['best_iter_mean']:.0f}", f"{entry['n_iter_mean']:.0f}",
+                     fmt_pm(entry['rmse_mean'], entry['rmse_std']),
+                     f"{entry['contiguous']} of {len(entry['rmse_runs'])}"])
+    return [Table(
+        key='environment-table', title='Influence of the environment type (9 RFs, 9 MFs)',
+        columns=['environment', 'protocol', 'iterations to convergence', 'iterations run',
+                 'test RMSE', 'RFs contiguous'],
+        rows=rows, note='Iterations to convergence: the iteration with the best validation '
+                        'RMSE (the parameters kept), mean over runs; iterations run include '
+                        'the patience window after it.')]
+
+
+def drone_tables(result):
+    """Drone recording: RMSE of SNet with 9 and 16 RFs and of the references."""
+    rows = []
+    for entry in result['sizes']:
+        rows.append([f"SNet {entry['n_sensors']} RFs",
+                     fmt_pm(entry['rmse_mean'], entry['rmse_std']),
+                     f"{entry['n_used_mean']:.1f}", f"{entry['n_iter_mean']:.0f}"])
+    for name, ref in result['references'].items():
+        rows.append([name, fmt_pm(ref['rmse_mean'], ref['rmse_std']), '', ''])
+    s = result['settings']
+    return [Table(
+        key='drone-table', title=f"Real recording: {s['recording_name']}",
+        columns=['model', 'test RMSE', 'used RFs', 'iterations'], rows=rows,
+        note=(f"{s['n_triplets']} triplets, {s['n_actions']} action ids (4 bins per degree of "
+              f"freedom), dt = {s['dt_s']} s; split {s['split']}."))]
+
+
+def tables_for(result):
+    """The tables of any experiment result."""
+    kind = result['experiment']
+    return {'compare': compare_tables, 'size': size_tables, 'environment': environment_tables,
+            'drone': drone_tables}[kind](result)

@@ -1,0 +1,199 @@
+"""``snet-experiment``: the paper's experiments from the command line.
+
+Subcommands::
+
+    snet-experiment compare --protocol xy|rz [--runs 10] [--seed 0] [--environment NAME|PATH]
+                            [--json OUT] [--quick]
+    snet-experiment size [--protocol xy] [--runs N] ...
+    snet-experiment environment [--runs N] ...
+    snet-experiment drone [--recording PATH] [--runs N] ...
+    snet-experiment report --out DIR [--quick] [--runs N]
+
+Tables go to stdout, progress (one line per run and model, with times) to stderr.
+"""
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+__all__ = ['main', 'build_parser']
+
+
+def _stderr(msg):
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _add_common(p, runs_default_text='10 (2 with --quick)'):
+    p.add_argument('--runs', type=int, default=None, help=f'independent runs (default '
+                                                          f'{runs_default_text})')
+    p.add_argument('--seed', type=int, default=0, help='run r uses seed + r (default 0)')
+    p.add_argument('--quick', action='store_true',
+                   help='small sets (30/15/30 triplets per action), 2 runs, SNet capped at 60 '
+                        'iterations (nNNet at 200): for tests and smoke runs')
+    p.add_argument('--json', metavar='OUT', help='also write the results as JSON')
+
+
+def build_parser():
+    """The argparse parser of ``snet-experiment``."""
+    parser = argparse.ArgumentParser(
+        prog='snet-experiment', description='Run the experiments of the SNet paper (TCDS 2016).')
+    sub = parser.add_subparsers(dest='command', required=True)
+
+    p = sub.add_parser('compare', help='SNet vs linear and tanh NNet (Tables I/II, IV-B)')
+    p.add_argument('--protocol', choices=('xy', 'rz'), default='xy')
+    p.add_argument('--environment', default='texture',
+                   help="built-in name (texture, vstripes, dstripes, dots) or an image path "
+                        "(default 'texture')")
+    p.add_argument('--n-per-action', type=int, default=None,
+                   help='train/test triplets per action (default 100, 30 with --quick)')
+    _add_common(p)
+
+    p = sub.add_parser('size', help='ExpSize: 9, 16, 25 RFs with nm = 9 (IV-E)')
+    p.add_argument('--protocol', choices=('xy', 'rz'), default='xy')
+    p.add_argument('--environment', default='texture')
+    p.add_argument('--n-per-action', type=int, default=None)
+    p.add_argument('--sizes', type=int, nargs='+', default=[9, 16, 25])
+    _add_common(p, '10 (1 with --quick)')
+
+    p = sub.add_parser('environment', help='environment type under XY and RZ (IV-F)')
+    p.add_argument('--environments', nargs='+', default=None,
+                   help='names or paths (default vstripes dstripes dots texture)')
+    p.add_argument('--n-per-action', type=int, default=None)
+    _add_common(p, '10 (1 with --quick)')
+
+    p = sub.add_parser('drone', help='9 vs 16 RFs on a real recording (IV-G)')
+    p.add_argument('--recording', default=None,
+                   help='bag, CSV log or pose folder (default: the sample bag in bags/)')
+    p.add_argument('--sizes', type=int, nargs='+', default=[9, 16])
+    _add_common(p, '10 (1 with --quick)')
+
+    p = sub.add_parser('report', help='run everything, write one self-contained HTML report')
+    p.add_argument('--out', required=True, help='output folder (report.html, results.json)')
+    p.add_argument('--environment', default='texture',
+                   help='environment of compare and size (default texture)')
+    p.add_argument('--recording', default=None, help='recording of the drone experiment')
+    p.add_argument('--runs', type=int, default=None,
+                   help='runs of every experiment (default 10; --quick: 2 for compare, 1 else)')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--quick', action='store_true', help='small and fast (under 5 min)')
+    return parser
+
+
+def _write_json(path, result):
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(json.dumps(result, indent=1, allow_nan=True))
+    tmp.replace(path)
+
+
+def _print_tables(result):
+    from snet_ros.experiments.tables import tables_for
+    for table in tables_for(result):
+        print(table.to_text())
+        print()
+
+
+def _cmd_compare(args, progress):
+    from snet_ros.experiments import compare
+    from snet_ros.experiments._common import FULL, QUICK
+    preset = QUICK if args.quick else FULL
+    runs = args.runs or preset['runs']
+    result = compare.run_compare(args.protocol, runs=runs, seed=args.seed,
+                                 environment=args.environment,
+                                 n_per_action=args.n_per_action or preset['n_per_action'],
+                                 max_iter=preset['max_iter'], progress=progress,
+                                 tanh_max_iter=preset.get('tanh_max_iter'))
+    _print_tables(result)
+    s = result['summary']
+    print(f"SNet beat both nets in {s['snet_beat_both']} of {s['runs']} runs")
+    print(f"RFs contiguous in {s['rfs_contiguous']} of {s['runs']} runs")
+    return result
+
+
+def _cmd_size(args, progress):
+    from snet_ros.experiments import size
+    from snet_ros.experiments._common import FULL, QUICK
+    preset = QUICK if args.quick else FULL
+    result = size.run_size(args.protocol, sizes=tuple(args.sizes),
+                           runs=args.runs or (1 if args.quick else preset['runs']),
+                           seed=args.seed, environment=args.environment,
+                           n_per_action=args.n_per_action or preset['n_per_action'],
+                           max_iter=preset['max_iter'], progress=progress)
+    _print_tables(result)
+    return result
+
+
+def _cmd_environment(args, progress):
+    from snet_ros.experiments import environment
+    from snet_ros.experiments._common import FULL, QUICK
+    preset = QUICK if args.quick else FULL
+    kwargs = {}
+    if args.environments:
+        kwargs['environments'] = tuple(args.environments)
+    result = environment.run_environment(
+        runs=args.runs or (1 if args.quick else preset['runs']), seed=args.seed,
+        n_per_action=args.n_per_action or preset['n_per_action'], max_iter=preset['max_iter'],
+        progress=progress, **kwargs)
+    _print_tables(result)
+    return result
+
+
+def _cmd_drone(args, progress):
+    from snet_ros.experiments import drone
+    from snet_ros.experiments._common import FULL, QUICK
+    preset = QUICK if args.quick else FULL
+    result = drone.run_drone(args.recording, sizes=tuple(args.sizes),
+                             runs=args.runs or (1 if args.quick else preset['runs']),
+                             seed=args.seed, max_iter=preset['max_iter'], progress=progress)
+    _print_tables(result)
+    return result
+
+
+def _cmd_report(args, progress):
+    from snet_ros.experiments import report
+    command = 'snet-experiment ' + ' '.join(sys.argv[1:]) if sys.argv[1:2] == ['report'] \
+        else None
+    out = report.make_report(args.out, quick=args.quick, runs=args.runs, seed=args.seed,
+                             environment=args.environment, recording=args.recording,
+                             progress=progress, command=command)
+    print(f"report: {out['html']}")
+    print(f"results: {out['json']}")
+    print(f"took {out['wall_s']:.0f} s")
+    return None
+
+
+_COMMANDS = {'compare': _cmd_compare, 'size': _cmd_size, 'environment': _cmd_environment,
+             'drone': _cmd_drone, 'report': _cmd_report}
+
+
+def main(args=None):
+    """Entry point of ``snet-experiment``; returns the exit code."""
+    try:
+        from rclpy.utilities import remove_ros_args
+        argv = remove_ros_args(sys.argv if args is None else ['snet-experiment'] + list(args))
+        argv = argv[1:]
+    except ImportError:  # pragma: no cover - rclpy is optional for this tool
+        argv = sys.argv[1:] if args is None else list(args)
+    parsed = build_parser().parse_args(argv)
+    from snet_ros.experiments._common import Progress
+    progress = Progress(_stderr)
+    t0 = time.perf_counter()
+    try:
+        result = _COMMANDS[parsed.command](parsed, progress)
+    except (ValueError, OSError) as err:
+        _stderr(f'snet-experiment {parsed.command}: error: {err}')
+        return 2
+    if result is not None:
+        result.setdefault('settings', {})['command'] = 'snet-experiment ' + ' '.join(argv)
+        result['settings']['wall_s'] = time.perf_counter() - t0
+        if getattr(parsed, 'json', None):
+            _write_json(parsed.json, result)
+            _stderr(f'wrote {parsed.json}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
