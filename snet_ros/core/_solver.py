@@ -156,6 +156,7 @@ class SolverSettings:
     s_norm: float = 3.0
     m_norm: float = 9.0
     plain: bool = False
+    alternating: bool = False   # the previous fast scheme: exact P, M solves + L-BFGS-B on S
 
 
 @dataclass
@@ -199,7 +200,7 @@ def init_state(n_pixels, n_actions, n_sensors, n_motors, rng, noise=0.01,
 
 def action_predictors(M, P):
     """``P^a = sum_j M[a, j] P_j`` for every action, shape (Nm, ns, ns)."""
-    return np.einsum('aj,jrt->art', M, P, optimize=True)
+    return (M @ P.reshape(P.shape[0], -1)).reshape(M.shape[0], P.shape[1], P.shape[2])
 
 
 def _per_action(O, Pa, bounds, transpose):
@@ -345,8 +346,9 @@ def loss_and_grads(S, M, P, data):
     gS = data.back_project(C)
     gS += (U.T @ U) @ S
     dPa = _per_action_gram(UG, O0, data.bounds)
-    gP = np.einsum('aj,art->jrt', M, dPa, optimize=True)
-    gM = np.einsum('art,jrt->aj', dPa, P, optimize=True)
+    flat = dPa.reshape(dPa.shape[0], -1)          # plain matmuls: einsum's path search cost more
+    gP = (M.T @ flat).reshape(P.shape)
+    gM = flat @ P.reshape(P.shape[0], -1).T
     return loss, gS, gM, gP
 
 
@@ -622,6 +624,14 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
             state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps, True)
             _normalise_M(state, settings.m_norm)
             loss = step_S(state, action_predictors(state.M, state.P), data, settings.s_steps)
+            _normalise_S(state, settings.s_norm)
+            A, B = code_stats(state.S, data)
+            G = state.S @ state.S.T
+        elif settings.alternating:
+            state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps)
+            state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps)
+            _normalise_M(state, settings.m_norm)
+            loss = minimise_S(state, action_predictors(state.M, state.P), data, settings.s_steps)
             _normalise_S(state, settings.s_norm)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T

@@ -47,11 +47,13 @@ class SNet(PredictorMixin):
     tol : float, default=1e-4
         Relative improvement that resets ``patience``.
     p_steps, m_steps : int, default=30
-        Accelerated projected gradient steps per iteration on the (convex, exactly conditioned)
-        P and M blocks. They cost no image products, so many are cheap.
-    s_steps : int, default=10
-        Iterations of bound-constrained L-BFGS per iteration on S (one line-searched projected
-        gradient step with ``solver='plain'``).
+        Accelerated projected gradient steps on the (convex, exactly conditioned) P and M blocks
+        (4 * p_steps on P before the first iteration; ``solver='fast'`` then updates P and M
+        jointly with S).
+    s_steps : int, default=40
+        Iterations of bound-constrained L-BFGS on S, M and P jointly per iteration (one
+        line-searched projected gradient step on S with ``solver='plain'``). Between iterations
+        S and M are renormalised and L-BFGS restarts; 10 restarts too often (2x slower on ExpXY).
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.
@@ -86,7 +88,7 @@ class SNet(PredictorMixin):
     """
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=10,
+                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=40,
                  s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
                  random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
