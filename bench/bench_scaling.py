@@ -1,0 +1,125 @@
+"""Benchmark: how the SNet solver's cost grows with Ns, n_sensors and the number of triplets.
+
+Usage::
+
+    OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python bench/bench_scaling.py [--quick] [--plateau]
+
+For each configuration (ExpXY on the built-in texture, seed 0) it times one loss-and-gradient
+evaluation of the joint solver (median of repeats), split into the two image products (codes
+``[X; Y] S^T`` and back-projection ``C^T [X; Y]``, ``2 n Ns ns`` multiply-adds each) and the rest
+(per-action code products and P/M gradients, ``O(n ns^2 + Nm nm ns^2)``), and the P/M-block
+set-up of one outer iteration (Lipschitz constants, M Hessians: ``O(Nm nm ns^3)``). Each sweep
+varies one of ``Ns``, ``n_sensors`` and the number of triplets; the fitted growth exponent is
+the least-squares slope of log(time) on log(size). ``--plateau`` also fits SNet on each ``Ns``
+and reports the time to within 1% of its best validation RMSE (slow).
+
+The paper states ``O(nm ns^2 + ns Ns)`` per sample for a prediction; fitting adds the factor
+``n`` (samples) and the gradient's back-projection, so the expected per-evaluation cost is
+``~4 n Ns ns`` (the image products) plus ``n ns^2`` and ``Nm nm ns^2`` terms.
+"""
+
+import argparse
+import time
+import warnings
+
+import numpy as np
+
+from snet_ros.core import _solver
+from snet_ros.core.errors import ConvergenceWarning
+from snet_ros.core.model import SNet
+from snet_ros.sim import make_environment, make_splits
+
+
+def _median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def measure(env, side, ns, nm, n_per, repeats):
+    """Per-evaluation timings (s) for a ``side x side`` retina, ``ns`` RFs, ``nm`` MFs."""
+    train, _, _ = make_splits(env, 'xy', n_per, retina_shape=(side, side), random_state=0)
+    data = _solver.prepare_data(train.I0, train.I1, train.actions, 81, dtype=np.float32)
+    rng = np.random.default_rng(0)
+    state = _solver.init_state(side * side, 81, ns, nm, rng, s_norm=np.sqrt(ns), m_norm=9.0)
+    state.P = rng.random(state.P.shape) / ns
+    S, M, P = state.S, state.M, state.P
+    C = rng.random((2 * data.n_samples, ns))
+    t_eval = _median_time(lambda: _solver.loss_and_grads(S, M, P, data), repeats)
+    t_codes = _median_time(lambda: data.codes(S), repeats)
+    t_back = _median_time(lambda: data.back_project(C), repeats)
+    t_setup = _median_time(lambda: _solver._block_scales(state, data), 1) - 2 * t_eval
+    return {'Ns': side * side, 'ns': ns, 'nm': nm, 'n': data.n_samples, 'eval': t_eval,
+            'codes': t_codes, 'back': t_back, 'rest': max(t_eval - t_codes - t_back, 0.0),
+            'setup': max(t_setup, 0.0)}
+
+
+def _slope(x, y):
+    return float(np.polyfit(np.log(x), np.log(y), 1)[0])
+
+
+def sweep(name, key, rows):
+    print(f'\nsweep over {name}')
+    head = (f'{"Ns":>6}{"ns":>5}{"nm":>5}{"n":>7}{"eval ms":>10}{"codes":>9}{"back":>9}'
+            f'{"rest":>9}{"P/M setup":>11}')
+    print(head)
+    print('-' * len(head))
+    for r in rows:
+        print(f'{r["Ns"]:>6}{r["ns"]:>5}{r["nm"]:>5}{r["n"]:>7}{1e3 * r["eval"]:>10.2f}'
+              f'{1e3 * r["codes"]:>9.2f}{1e3 * r["back"]:>9.2f}{1e3 * r["rest"]:>9.2f}'
+              f'{1e3 * r["setup"]:>11.2f}')
+    x = [r[key] for r in rows]
+    parts = ', '.join(f'{part} {_slope(x, [max(r[part], 1e-6) for r in rows]):.2f}'
+                      for part in ('eval', 'codes', 'back', 'rest', 'setup'))
+    print(f'growth exponents in {key}: {parts}')
+
+
+def plateau_times(env, sides, n_per):
+    print('\ntime to plateau (SNet defaults, 9 RFs, 9 MFs)')
+    print(f'{"Ns":>6}{"best val":>10}{"t->1%":>9}{"iters":>7}{"total s":>9}{"s/iter":>8}')
+    for side in sides:
+        train, val, _ = make_splits(env, 'xy', n_per, retina_shape=(side, side), random_state=0)
+        curve = []
+        model = SNet(random_state=0, max_iter=60)
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', ConvergenceWarning)
+            start = time.perf_counter()
+            model.fit(*train.as_fit_args(), validation=val.as_fit_args(),
+                      callback=lambda r: curve.append((r['time_s'], r['val_rmse'])))
+            total = time.perf_counter() - start
+        best = min(v for _, v in curve)
+        hit = next(t for t, v in curve if v <= 1.01 * best)
+        print(f'{side * side:>6}{best:>10.5f}{hit:>9.2f}{model.n_iter_:>7}{total:>9.2f}'
+              f'{total / model.n_iter_:>8.3f}')
+
+
+def main(args=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--quick', action='store_true', help='smoke test: small sizes')
+    parser.add_argument('--plateau', action='store_true', help='also fit to the plateau')
+    opts = parser.parse_args(args)
+    env = make_environment('texture', random_state=0)
+    if opts.quick:
+        sides, sensors, n_pers, repeats = (9, 15), (4, 9), (10, 20), 3
+    else:
+        sides, sensors, n_pers, repeats = (9, 15, 23, 32, 45, 64), (4, 9, 16, 36, 64, 100), \
+            (25, 50, 100, 200), 5
+    sweep('Ns (ns=9, nm=9, 100 per action)', 'Ns',
+          [measure(env, s, 9, 9, 20 if opts.quick else 100, repeats) for s in sides])
+    sweep('n_sensors (Ns=225, nm=9)', 'ns',
+          [measure(env, 15, ns, 9, 20 if opts.quick else 100, repeats) for ns in sensors])
+    sweep('triplets (Ns=225, ns=9, nm=9)', 'n',
+          [measure(env, 15, 9, 9, k, repeats) for k in n_pers])
+    if not opts.quick:
+        big = measure(env, 64, 100, 25, 100, 2)
+        sweep('the 64x64 / 100 RF / 25 MF problem', 'Ns', [big])
+    if opts.plateau:
+        plateau_times(env, (9, 15) if opts.quick else (9, 15, 23, 32), 20 if opts.quick else 100)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
