@@ -201,3 +201,16 @@ def test_lanczos_lipschitz_of_K_matches_the_dense_one():
     dense = np.linalg.eigvalsh(K)[-1]
     lip = _solver._lipschitz_K(M, A)
     assert dense <= lip <= dense * 1.002
+
+
+def test_per_action_M_hessians_match_the_trace_formula():
+    data, st, _ = _problem(11)
+    A, _ = _solver.code_stats(st.S, data)
+    G = st.S @ st.S.T
+    H = _solver._hessians_M(st.P, G, A)
+    assert H.shape == (A.shape[0], st.P.shape[0], st.P.shape[0])
+    for a in range(A.shape[0]):
+        for j in range(st.P.shape[0]):
+            for k in range(st.P.shape[0]):
+                expected = np.trace(G @ st.P[j] @ A[a] @ st.P[k].T)
+                assert H[a, j, k] == pytest.approx(expected, rel=1e-10)
