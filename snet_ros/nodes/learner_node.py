@@ -138,6 +138,7 @@ class LearnerNode(Node):
         self.latency_s = deque(maxlen=2000)
         self._generation = 0
         self._training = False
+        self._job = None
         self._wake = threading.Event()
         self._stop = threading.Event()
 
@@ -236,8 +237,8 @@ class LearnerNode(Node):
             self.get_logger().error(f'prediction failed: {err!r}', throttle_duration_sec=5.0)
         self.latency_s.append(time.perf_counter() - tic)
         if (self.counts['n_since_training'] >= self.param('train_every')
-                and len(self.buffer) >= self.param('min_triplets')):
-            self._wake.set()
+                and len(self.buffer) >= self.param('min_triplets') and not self._training):
+            self.request_training()
 
     def _predict_and_publish(self, header, trip, model, level):
         scored = model is not None and trip.action < model.n_actions_
@@ -276,23 +277,39 @@ class LearnerNode(Node):
             self._wake.clear()
             if self._stop.is_set():
                 break
-            self._training = True
+            with self.lock:
+                job, self._job = self._job, None
+            if job is None:
+                continue
             try:
-                self.train_once()
+                self.train_once(job)
             except Exception as err:  # noqa: BLE001 -- a failed fit keeps the old model
                 self.counts['n_train_failures'] += 1
                 self.get_logger().error(f'training failed: {err!r}')
             finally:
                 self._training = False
 
-    def train_once(self):
-        """Fit a new SNet on a snapshot of the buffer, swap it in and checkpoint it."""
+    def request_training(self):
+        """Snapshot the buffer and wake the training thread; return its size (0: busy).
+
+        The snapshot is taken here, in the caller's thread, so a training triggered by the
+        ``train_every``-th triplet sees exactly the triplets received so far.
+        """
         with self.lock:
-            data = list(self.buffer)
-            shape = self.retina_shape
-            n_actions = max(self.max_n_actions, int(self.param('n_actions_min')))
-            generation = self._generation
+            if self._training:
+                return 0
+            self._training = True
+            self._job = (list(self.buffer), self.retina_shape,
+                         max(self.max_n_actions, int(self.param('n_actions_min'))),
+                         self._generation)
             self.counts['n_since_training'] = 0
+            n = len(self._job[0])
+        self._wake.set()
+        return n
+
+    def train_once(self, job):
+        """Fit a new SNet on a buffer snapshot, swap it in and checkpoint it."""
+        data, shape, n_actions, generation = job
         if len(data) < 2:
             return
         I0 = np.stack([d[0] for d in data]).astype(np.float64)
@@ -356,9 +373,9 @@ class LearnerNode(Node):
             response.success = False
             response.message = f'only {len(self.buffer)} triplets buffered (need 10)'
         else:
-            self._wake.set()
-            response.success = True
-            response.message = f'training on {len(self.buffer)} triplets'
+            n = self.request_training()
+            response.success = n > 0
+            response.message = f'training on {n} triplets' if n else 'a training is running'
         return response
 
     def on_save(self, request, response):

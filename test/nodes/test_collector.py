@@ -1,0 +1,188 @@
+"""The collector node in its own process: MAVLink vs odometry, bad input, encodings."""
+
+import math
+import socket
+import time
+
+import numpy as np
+import pytest
+from nav_msgs.msg import Odometry
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from snet_ros.nodes.sim_node import float_to_image_fields
+from snet_ros.nodes.sim_world import CameraFlight
+from snet_ros.nodes.triplet_msg import decode
+
+T0_NS = 1000 * 1_000_000_000
+FRAME_NS = 250_000_000  # 4 frames per second of stamps, dt = 0.5 s keeps every other one
+
+
+def _free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(('127.0.0.1', 0))
+        return sock.getsockname()[1]
+
+
+def _stamp(msg, t_ns):
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t_ns), 1_000_000_000)
+    return msg
+
+
+def _image_msg(img, t_ns, encoding='mono8'):
+    msg = Image(**float_to_image_fields(img, encoding))
+    msg.header.frame_id = 'camera'
+    return _stamp(msg, t_ns)
+
+
+def _odom_msg(enu, t_ns):
+    x, y, z, yaw = enu
+    msg = Odometry()
+    msg.header.frame_id, msg.child_frame_id = 'odom', 'base_link'
+    msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z = x, y, z
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return _stamp(msg, t_ns)
+
+
+def _wait_matched(listener, pub, n, procs):
+    listener.wait_for(lambda: pub.get_subscription_count() >= n, 30,
+                      f'{n} subscribers of {pub.topic_name}', procs)
+
+
+def test_mavlink_stream_gives_the_same_triplets_as_odometry(node_procs, listener):
+    from pymavlink import mavutil
+
+    port = _free_udp_port()
+    common = {'retina_height': 8, 'retina_width': 8, 'warmup': 15, 'status_period_s': 0.5}
+    node_procs.start('odom', 'collector_node', common, remaps=['snet/triplets:=odom/triplets',
+                                                               '__node:=collector_odom'])
+    node_procs.start('mav', 'collector_node', {
+        **common, 'mavlink_url': f'udpin:127.0.0.1:{port}', 'mavlink_time_base': 'boot',
+        'mavlink_time_offset_s': T0_NS / 1e9}, remaps=['snet/triplets:=mav/triplets',
+                                                       '__node:=collector_mav'])
+    for topic in ('odom/triplets', 'mav/triplets'):
+        listener.record(Image, topic)
+    image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=100))
+    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=100))
+    _wait_matched(listener, image_pub, 2, node_procs)
+    _wait_matched(listener, odom_pub, 1, node_procs)
+    sender = mavutil.mavlink_connection(f'udpout:127.0.0.1:{port}', source_system=1)
+    flight = CameraFlight(flight='random', env_size=128, camera_shape=(24, 24), max_dyaw=0.2,
+                          random_state=3)
+    n_frames = 2 * 60
+    for k in range(n_frames):
+        t = T0_NS + k * FRAME_NS
+        img, st = flight.frame((t - T0_NS) / 1e9)
+        x, y, z, yaw = st.enu
+        boot_ms = (t - T0_NS) // 1_000_000
+        # NED: north = y_enu, east = x_enu, down = -z_enu, yaw clockwise from north
+        sender.mav.attitude_send(boot_ms, 0.0, 0.0, math.pi / 2 - yaw, 0.0, 0.0, 0.0)
+        sender.mav.local_position_ned_send(boot_ms, y, x, -z, 0.0, 0.0, 0.0)
+        odom_pub.publish(_odom_msg(st.enu, t))
+        image_pub.publish(_image_msg(img, t))
+        time.sleep(0.03)
+    expected = n_frames // 2 - 2  # pairs of kept frames whose poses have both arrived
+    listener.wait_for(lambda: min(len(listener.got(t)) for t in ('odom/triplets',
+                                                                 'mav/triplets')) >= expected,
+                      30, f'{expected} triplets from both collectors', node_procs)
+    by_odom = [decode(m) for m in listener.got('odom/triplets')]
+    by_mav = [decode(m) for m in listener.got('mav/triplets')]
+    assert [t.stamp_ns for t in by_odom] == [t.stamp_ns for t in by_mav]
+    assert len({t.action for t in by_odom}) > 4
+    for a, b in zip(by_odom, by_mav):
+        assert a.action == b.action
+        np.testing.assert_array_equal(a.i0, b.i0)
+        np.testing.assert_array_equal(a.i1, b.i1)
+        # MAVLink carries float32 positions and angles
+        np.testing.assert_allclose(a.motion, b.motion, atol=1e-4)
+    assert node_procs.alive('odom') and node_procs.alive('mav')
+
+
+def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json_status):
+    node_procs.start('collector', 'collector_node', {
+        'retina_height': 6, 'retina_width': 6, 'warmup': 5, 'status_period_s': 0.3})
+    listener.record(Image, 'snet/triplets')
+    listener.record(String, 'snet/collector_status')
+    image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=200))
+    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=200))
+    _wait_matched(listener, image_pub, 1, node_procs)
+    _wait_matched(listener, odom_pub, 1, node_procs)
+    flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=1)
+    encodings = ['mono8', 'rgb8', 'bgr8', 'mono16', '32FC1']
+
+    def send(k, t, image=None, pose=None, encoding=None):
+        img, st = flight.frame(k * 0.25)
+        odom_pub.publish(pose if pose is not None else _odom_msg(st.enu, t))
+        image_pub.publish(image if image is not None else
+                          _image_msg(img, t, encoding or encodings[k % len(encodings)]))
+        time.sleep(0.03)
+
+    k = 0
+    for _ in range(30):  # 30 good frames of all encodings
+        send(k, T0_NS + k * FRAME_NS)
+        k += 1
+    t = T0_NS + k * FRAME_NS
+    bad = _image_msg(np.zeros((12, 12)), t)
+    bad.step = 5  # step < width
+    send(k, t, image=bad)
+    bad = _image_msg(np.zeros((12, 12)), t + 1)
+    bad.data = bytes(10)  # too short for its size
+    send(k, t + 1, image=bad)
+    bad = _image_msg(np.zeros((12, 12)), t + 2)
+    bad.encoding = '16SC3'
+    send(k, t + 2, image=bad)
+    nan_pose = _odom_msg((math.nan, 0.0, 1.0, 0.0), t + 3)
+    inf_pose = _odom_msg((0.0, math.inf, 1.0, 0.0), t + 4)
+    send(k, t + 3, pose=nan_pose)
+    send(k, t + 4, pose=inf_pose)
+    k += 12  # a 3 s gap in both streams
+    for _ in range(10):
+        send(k, T0_NS + k * FRAME_NS)
+        k += 1
+    back = T0_NS - 100 * 1_000_000_000  # a looping bag: back 100 s
+    for j in range(20):
+        send(k + j, back + j * FRAME_NS)
+
+    def counted():
+        s = json_status(listener.got('snet/collector_status'))
+        return (s.get('n_malformed_images', 0) >= 3 and s.get('n_bad_poses', 0) >= 2
+                and s.get('n_gaps', 0) >= 1 and s.get('n_time_backwards', 0) >= 1
+                and any(decode(m).stamp_ns < T0_NS for m in listener.got('snet/triplets')))
+
+    listener.wait_for(counted, 30, 'the bad input counted and triplets after the loop',
+                      node_procs)
+    status = json_status(listener.got('snet/collector_status'))
+    assert status['n_malformed_images'] == 3
+    assert status['n_bad_poses'] == 2
+    assert status['n_bad_images'] == 0  # all five encodings decoded
+    assert node_procs.alive('collector')
+    log = node_procs.log('collector')
+    assert 'malformed image' in log and 'went back' in log
+
+
+@pytest.mark.parametrize('transport', ['compressed'])
+def test_collector_reads_compressed_images(node_procs, listener, transport):
+    import cv2
+
+    from sensor_msgs.msg import CompressedImage
+
+    node_procs.start('collector', 'collector_node', {
+        'image_transport': transport, 'retina_height': 6, 'retina_width': 6, 'warmup': 5})
+    listener.record(Image, 'snet/triplets')
+    pub = listener.node.create_publisher(CompressedImage, 'camera/image_raw/compressed',
+                                         QoSProfile(depth=100))
+    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=100))
+    _wait_matched(listener, pub, 1, node_procs)
+    _wait_matched(listener, odom_pub, 1, node_procs)
+    flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=1)
+    for k in range(30):
+        t = T0_NS + k * FRAME_NS
+        img, st = flight.frame(k * 0.25)
+        odom_pub.publish(_odom_msg(st.enu, t))
+        ok, png = cv2.imencode('.png', np.rint(img * 255).astype(np.uint8))
+        pub.publish(_stamp(CompressedImage(format='png', data=png.tobytes()), t))
+        time.sleep(0.03)
+    listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 10, 20, 'triplets',
+                      node_procs)
+    assert decode(listener.got('snet/triplets')[0]).retina_shape == (6, 6)
