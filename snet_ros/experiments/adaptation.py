@@ -1,0 +1,380 @@
+"""Adaptation to a change of environment: online learning against periodic batch retraining.
+
+Issue 6 ("Online learning"). The simulated agent (ActXY protocol, 81 moves) has an SNet fitted
+offline on environment A. It then streams triplets from A and, mid-run, from environment B.
+Two learners receive the same stream:
+
+- **online**: :class:`snet_ros.core.online.OnlineSNet` started by ``from_batch`` from the A
+  model, its buffer preloaded with A's training triplets; one ``partial_fit`` per triplet.
+- **periodic batch**: every ``retrain_every`` triplets an :class:`SNet` is refitted from
+  scratch (same seed) on the last ``retrain_window`` triplets; in between the last fit predicts.
+
+Every ``eval_every`` triplets both are scored on a held-out test set of the *current*
+environment. The target is a model fitted offline on B (``SNet.fit`` on B's training set with
+early stopping on B's validation set): a learner has *recovered* once its test RMSE is within
+``tolerance`` (10%) of that model's. Reported per learner: the B triplets until the first
+evaluation within the target (``first``) and until the evaluation after which it stays within
+(``settled``), the final RMSE and the compute time spent learning.
+
+A second check (``plateau``) keeps the online solver honest: with ``forgetting=1`` and a buffer
+holding the whole training set, fed that set several times, the online model should approach
+the batch solver's plateau RMSE on the same data; the gap is reported per pass.
+
+Run: ``python -m snet_ros.experiments.adaptation [--quick] [--json OUT]``. Everything is drawn
+from ``--seed``, so a run is reproducible (up to the timings).
+"""
+
+import argparse
+from collections import deque
+import json
+import logging
+import math
+import sys
+import time
+import warnings
+
+import numpy as np
+
+from snet_ros.core.errors import ConvergenceWarning
+from snet_ros.core.model import SNet
+from snet_ros.core.online import OnlineSNet
+from snet_ros.sim import get_environment, make_triplets
+
+__all__ = ['FULL', 'QUICK', 'run_adaptation', 'run_plateau_check', 'recovery', 'main']
+
+_LOG = logging.getLogger(__name__)
+
+#: The full experiment (minutes on one core).
+FULL = {
+    'adaptation': {'n_before': 1000, 'n_after': 4000, 'eval_every': 100,
+                   'n_offline_per_action': 37, 'offline_max_iter': 400,
+                   'n_test_per_action': 5, 'retrain_every': 500, 'retrain_window': 3000,
+                   'retrain_max_iter': 60},
+    'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400},
+}
+#: ``--quick``: a smoke run of the same pipeline (about a minute).
+QUICK = {
+    'adaptation': {'n_before': 200, 'n_after': 1200, 'eval_every': 100,
+                   'n_offline_per_action': 12, 'offline_max_iter': 60,
+                   'n_test_per_action': 3, 'retrain_every': 400, 'retrain_window': 1000,
+                   'retrain_max_iter': 15, 'online_params': {'buffer_size': 1000}},
+    'plateau': {'n_per_action': 8, 'passes': 3, 'batch_max_iter': 60},
+}
+
+
+def _fit_snet(I0, I1, actions, validation=None, **params):
+    model = SNet(**params)
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', ConvergenceWarning)
+        model.fit(I0, I1, actions, validation=validation)
+    return model
+
+
+def _take(triplets, n):
+    return triplets.I0[:n], triplets.I1[:n], triplets.actions[:n]
+
+
+def _draw(env, n, retina_shape, rng):
+    """At least ``n`` triplets (whole rounds of the 81 actions, random order)."""
+    return make_triplets(env, 'xy', max(1, -(-n // 81)), retina_shape, rng)
+
+
+def recovery(curve, reference, tolerance=0.10):
+    """Triplets after the switch until an RMSE curve is within ``tolerance`` of ``reference``.
+
+    Parameters
+    ----------
+    curve : list of (int, float)
+        ``(triplets since the switch, test RMSE)``, in increasing order.
+    reference : float
+        The offline model's test RMSE.
+
+    Returns
+    -------
+    dict
+        ``first``: the first ``t`` with ``rmse <= (1 + tolerance) * reference``; ``settled``: the
+        first ``t`` from which every later point is within; None when never.
+    """
+    target = (1.0 + tolerance) * reference
+    within = [rmse <= target for _, rmse in curve]
+    first = next((t for (t, _), ok in zip(curve, within) if ok), None)
+    settled = None
+    for k in range(len(curve) - 1, -1, -1):
+        if not within[k]:
+            break
+        settled = curve[k][0]
+    return {'target': target, 'first': first, 'settled': settled}
+
+
+def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_shape=(15, 15),
+                   n_sensors=9, n_motors=9, n_before=1000, n_after=4000, eval_every=100,
+                   n_offline_per_action=37, offline_max_iter=400, n_test_per_action=5,
+                   retrain_every=500, retrain_window=3000, retrain_max_iter=60,
+                   online_params=None, tolerance=0.10, seed=0, progress=None):
+    """Stream A then B to an online and a periodically retrained SNet; see the module docstring.
+
+    Parameters
+    ----------
+    env_a, env_b : str or ndarray
+        Environments (built-in names, image paths or arrays, see
+        :func:`snet_ros.sim.get_environment`); built-in ones are generated with seeds
+        ``seed`` and ``seed + 1``.
+    n_before, n_after : int
+        Triplets streamed from A, then from B.
+    eval_every : int
+        Triplets between evaluations on the current environment's test set.
+    n_offline_per_action : int
+        Training triplets per action of the offline models (half as many for validation).
+    retrain_every, retrain_window, retrain_max_iter : int
+        The periodic batch learner's schedule, window and iteration cap.
+    online_params : dict, optional
+        Extra :class:`OnlineSNet` arguments (``buffer_size`` defaults to ``retrain_window``).
+    progress : callable, optional
+        Called with progress strings.
+
+    Returns
+    -------
+    dict
+        JSON-friendly results: ``config``, ``reference``, ``online`` and ``batch`` (each with
+        ``curve``, ``recovery``, ``final_rmse``, ``learn_s``), and the update latencies.
+    """
+    say = progress or (lambda msg: _LOG.info('%s', msg))
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(v) for v in retina_shape)
+    envs = [get_environment(env_a, size=env_size, random_state=seed),
+            get_environment(env_b, size=env_size, random_state=seed + 1)]
+    offline, tests, streams = [], [], []
+    for env in envs:
+        train = _draw(env, 81 * n_offline_per_action, shape, rng)
+        val = _draw(env, 81 * max(1, n_offline_per_action // 2), shape, rng)
+        offline.append((train, val))
+        tests.append(_draw(env, 81 * n_test_per_action, shape, rng))
+    streams = [_draw(envs[0], n_before, shape, rng), _draw(envs[1], n_after, shape, rng)]
+    snet_params = {'n_sensors': n_sensors, 'n_motors': n_motors, 'n_actions': 81,
+                   'retina_shape': shape, 'random_state': seed}
+
+    fitted, ref_rmse, fit_s = [], [], []
+    for k, (train, val) in enumerate(offline):
+        t0 = time.perf_counter()
+        model = _fit_snet(train.I0, train.I1, train.actions,
+                          validation=(val.I0, val.I1, val.actions), max_iter=offline_max_iter,
+                          **snet_params)
+        fit_s.append(time.perf_counter() - t0)
+        fitted.append(model)
+        ref_rmse.append(model.rmse(tests[k].I0, tests[k].I1, tests[k].actions))
+        say(f'offline model on {"AB"[k]}: test RMSE {ref_rmse[-1]:.4f} '
+            f'({model.n_iter_} iterations, {fit_s[-1]:.0f} s)')
+    model_a = fitted[0]
+    jump = model_a.rmse(tests[1].I0, tests[1].I1, tests[1].actions)
+    say(f'model A on B before adapting: {jump:.4f}')
+
+    X = np.concatenate([_take(streams[0], n_before)[0], _take(streams[1], n_after)[0]])
+    Y = np.concatenate([_take(streams[0], n_before)[1], _take(streams[1], n_after)[1]])
+    acts = np.concatenate([_take(streams[0], n_before)[2], _take(streams[1], n_after)[2]])
+    n_total = n_before + n_after
+    eval_at = sorted(set(range(0, n_total + 1, eval_every)) | {n_before, n_total})
+
+    def score(model, t):
+        test = tests[0] if t < n_before else tests[1]
+        return model.rmse(test.I0, test.I1, test.actions)
+
+    train_a = offline[0][0]
+    # -- online -----------------------------------------------------------------------------------
+    params = {'buffer_size': retrain_window, **(online_params or {})}
+    online = OnlineSNet.from_batch(model_a, train_a.I0, train_a.I1, train_a.actions, **params)
+    curve_on, update_ms = [], []
+    t_learn = 0.0
+    for t in range(n_total + 1):
+        if t in eval_at:
+            curve_on.append((t, score(online, t)))
+        if t == n_total:
+            break
+        t0 = time.perf_counter()
+        online.partial_fit(X[t], Y[t], int(acts[t]))
+        dt = time.perf_counter() - t0
+        t_learn += dt
+        update_ms.append(1e3 * dt)
+        if (t + 1) % 1000 == 0:
+            say(f'online: {t + 1} triplets, test RMSE {score(online, t + 1):.4f}')
+    online_s = t_learn
+
+    # -- periodic batch retraining ----------------------------------------------------------------
+    window = deque(zip(train_a.I0, train_a.I1, train_a.actions), maxlen=retrain_window)
+    model, curve_b, retrain_s = model_a, [], []
+    for t in range(n_total + 1):
+        if t > 0 and t % retrain_every == 0:
+            wx, wy, wa = (np.array(v) for v in zip(*window))
+            t0 = time.perf_counter()
+            model = _fit_snet(wx, wy, wa, max_iter=retrain_max_iter, **snet_params)
+            retrain_s.append(time.perf_counter() - t0)
+            say(f'batch: retrained at {t} triplets in {retrain_s[-1]:.1f} s, '
+                f'test RMSE {score(model, t):.4f}')
+        if t in eval_at:
+            curve_b.append((t, score(model, t)))
+        if t == n_total:
+            break
+        window.append((X[t], Y[t], acts[t]))
+
+    def summary(curve, learn_s):
+        after = [(t - n_before, r) for t, r in curve if t >= n_before]
+        before = [r for t, r in curve if t < n_before] or [curve[0][1]]
+        return {'curve': [[int(t), float(r)] for t, r in curve],
+                'recovery': recovery(after, ref_rmse[1], tolerance),
+                'rmse_before_switch': float(before[-1]),
+                'final_rmse': float(curve[-1][1]), 'learn_s': float(learn_s)}
+
+    ms = np.asarray(update_ms)
+    return {
+        'config': {'env_a': _label(env_a), 'env_b': _label(env_b), 'env_size': env_size,
+                   'retina_shape': list(shape), 'n_sensors': n_sensors, 'n_motors': n_motors,
+                   'n_before': n_before, 'n_after': n_after, 'eval_every': eval_every,
+                   'n_offline_per_action': n_offline_per_action,
+                   'offline_max_iter': offline_max_iter, 'n_test_per_action': n_test_per_action,
+                   'retrain_every': retrain_every, 'retrain_window': retrain_window,
+                   'retrain_max_iter': retrain_max_iter, 'online_params': online.get_params(),
+                   'tolerance': tolerance, 'seed': seed},
+        'reference': {'offline_a_rmse': float(ref_rmse[0]), 'offline_b_rmse': float(ref_rmse[1]),
+                      'offline_fit_s': [float(v) for v in fit_s],
+                      'model_a_on_b_rmse': float(jump)},
+        'online': {**summary(curve_on, online_s),
+                   'update_ms': {'p50': float(np.percentile(ms, 50)),
+                                 'p99': float(np.percentile(ms, 99)), 'max': float(ms.max())},
+                   'memory_bytes': online.memory_bytes()},
+        'batch': {**summary(curve_b, sum(retrain_s)),
+                  'retrain_s': [float(v) for v in retrain_s]},
+    }
+
+
+def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_sensors=9,
+                      n_motors=9, n_per_action=25, passes=6, batch_max_iter=400, batch_size=20,
+                      online_params=None, seed=0, progress=None):
+    """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
+    times, against the batch solver's plateau on the same data.
+
+    The batch model is fitted with early stopping on a validation set; both are scored on a test
+    set. The online model starts from scratch (same seed) and gets the training set in
+    mini-batches of ``batch_size`` (one P/M step per call, an S step every ``s_every``
+    triplets); ``s_steps`` defaults to 10, the batch solver's L-BFGS-B iterations per S block.
+
+    Returns
+    -------
+    dict
+        ``batch_rmse``, ``online_rmse`` (per pass), ``gap`` (``online / batch - 1`` per pass).
+    """
+    say = progress or (lambda msg: _LOG.info('%s', msg))
+    rng = np.random.default_rng(seed)
+    shape = tuple(int(v) for v in retina_shape)
+    scene = get_environment(env, size=env_size, random_state=seed)
+    train = make_triplets(scene, 'xy', n_per_action, shape, rng)
+    val = make_triplets(scene, 'xy', max(1, n_per_action // 2), shape, rng)
+    test = make_triplets(scene, 'xy', n_per_action, shape, rng)
+    args = (test.I0, test.I1, test.actions)
+    t0 = time.perf_counter()
+    batch = _fit_snet(train.I0, train.I1, train.actions,
+                      validation=(val.I0, val.I1, val.actions), n_sensors=n_sensors,
+                      n_motors=n_motors, n_actions=81, max_iter=batch_max_iter,
+                      random_state=seed)
+    batch_s = time.perf_counter() - t0
+    batch_rmse = batch.rmse(*args)
+    say(f'plateau: batch SNet {batch_rmse:.4f} ({batch.n_iter_} iterations, {batch_s:.0f} s)')
+    n = train.actions.shape[0]
+    params = {'forgetting': 1.0, 'buffer_size': n, 'warmup': 0, 's_steps': 10,
+              **(online_params or {})}
+    online = OnlineSNet(n_sensors, n_motors, n_actions=81, retina_shape=shape,
+                        random_state=seed, **params)
+    per_pass = []
+    t0 = time.perf_counter()
+    for k in range(passes):
+        for lo in range(0, n, batch_size):
+            online.partial_fit(train.I0[lo:lo + batch_size], train.I1[lo:lo + batch_size],
+                               train.actions[lo:lo + batch_size])
+        per_pass.append(online.rmse(*args))
+        say(f'plateau: online pass {k + 1}: {per_pass[-1]:.4f} '
+            f'({per_pass[-1] / batch_rmse - 1:+.1%} vs batch)')
+    return {'config': {'env': _label(env), 'n_per_action': n_per_action, 'passes': passes,
+                       'batch_size': batch_size, 'online_params': online.get_params(),
+                       'seed': seed},
+            'batch_rmse': float(batch_rmse), 'batch_iter': int(batch.n_iter_),
+            'batch_s': float(batch_s), 'online_rmse': [float(v) for v in per_pass],
+            'online_s': float(time.perf_counter() - t0),
+            'gap': [float(v / batch_rmse - 1.0) for v in per_pass]}
+
+
+def _label(spec):
+    return f'array {spec.shape}' if isinstance(spec, np.ndarray) else str(spec)
+
+
+def _fmt_t(value, n_after):
+    return f'{value}' if value is not None else f'> {n_after}'
+
+
+def format_report(res, plateau=None):
+    """The printed summary of :func:`run_adaptation` (and :func:`run_plateau_check`)."""
+    c, ref = res['config'], res['reference']
+    rows = [f"Adaptation {c['env_a']} -> {c['env_b']} ({c['retina_shape'][0]}x"
+            f"{c['retina_shape'][1]}, {c['n_sensors']} RFs, {c['n_motors']} MFs, ActXY, "
+            f"seed {c['seed']}): {c['n_before']} triplets from A, then {c['n_after']} from B",
+            f"offline SNet on A: {ref['offline_a_rmse']:.4f}; on B: {ref['offline_b_rmse']:.4f}"
+            f" (target within {c['tolerance']:.0%}: "
+            f"{res['online']['recovery']['target']:.4f}); A's model on B: "
+            f"{ref['model_a_on_b_rmse']:.4f}",
+            f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
+            f"{'learn s':>9}",
+            ]
+    for name, label in (('online', 'online'), ('batch', 'periodic batch')):
+        r = res[name]
+        rows.append(f"{label:<16}{_fmt_t(r['recovery']['first'], c['n_after']):>8}"
+                    f"{_fmt_t(r['recovery']['settled'], c['n_after']):>9}"
+                    f"{r['rmse_before_switch']:>9.4f}{r['final_rmse']:>9.4f}"
+                    f"{r['learn_s']:>9.1f}")
+    u = res['online']['update_ms']
+    p = c['online_params']
+    rows.append(f"(first/settled: B triplets until within the target; online: forgetting "
+                f"{p['forgetting']}, buffer {p['buffer_size']}, S every {p['s_every']} x "
+                f"{p['s_steps']}; update p50 {u['p50']:.1f} ms, p99 {u['p99']:.1f} ms; batch: "
+                f"refit every {c['retrain_every']} on the last {c['retrain_window']}, "
+                f"{c['retrain_max_iter']} iterations)")
+    rows.append(f"{'t':>6}{'online':>9}{'batch':>9}")
+    for (t, r_on), (_, r_b) in zip(res['online']['curve'], res['batch']['curve']):
+        mark = ' <- switch' if t == c['n_before'] else ''
+        rows.append(f'{t:>6}{r_on:>9.4f}{r_b:>9.4f}{mark}')
+    if plateau is not None:
+        pc = plateau['config']
+        rows.append(f"honesty: online (forgetting 1, buffer = all {pc['n_per_action']}x81 "
+                    f"triplets) after {pc['passes']} passes: {plateau['online_rmse'][-1]:.4f} "
+                    f"vs batch plateau {plateau['batch_rmse']:.4f} ({plateau['gap'][-1]:+.1%});"
+                    ' per pass: ' + ', '.join(f'{g:+.1%}' for g in plateau['gap']))
+    return '\n'.join(rows)
+
+
+def main(args=None):
+    parser = argparse.ArgumentParser(
+        prog='python -m snet_ros.experiments.adaptation',
+        description='Online SNet vs periodic batch retraining after a change of environment.')
+    parser.add_argument('--quick', action='store_true', help='small smoke-run settings')
+    parser.add_argument('--json', default=None, help='write the results to this JSON file')
+    parser.add_argument('--env-a', default='texture')
+    parser.add_argument('--env-b', default='dstripes')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--no-plateau', action='store_true', help='skip the honesty check')
+    opts = parser.parse_args(args)
+    settings = QUICK if opts.quick else FULL
+
+    def progress(msg):
+        print(msg, file=sys.stderr, flush=True)
+
+    res = run_adaptation(opts.env_a, opts.env_b, seed=opts.seed, progress=progress,
+                         **settings['adaptation'])
+    plateau = None
+    if not opts.no_plateau:
+        plateau = run_plateau_check(opts.env_a, seed=opts.seed, progress=progress,
+                                    **settings['plateau'])
+    print(format_report(res, plateau))
+    if opts.json:
+        with open(opts.json, 'w') as f:
+            json.dump({'adaptation': res, 'plateau': plateau}, f, indent=1)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
