@@ -1,0 +1,143 @@
+"""``snet-demo``: sim, collector and learner as three processes, with live progress.
+
+For machines without ``ros2 launch``. Each node runs as ``python -m snet_ros.nodes.<node>`` in
+its own process, over DDS on this host only (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``), in a
+fresh random ``ROS_DOMAIN_ID`` unless one is set. The demo subscribes to the learner's outputs
+and prints, every few seconds, the triplets received, the trainings done and the last
+training's RMSE against the identity and patch-mean predictors, plus the mean exafference
+score. After ``--duration`` seconds (or Ctrl-C) it stops the nodes with SIGINT (the learner
+saves its model) and waits for them.
+"""
+
+import argparse
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+__all__ = ['main']
+
+
+def _parse(argv):
+    from rclpy.utilities import remove_ros_args
+
+    parser = argparse.ArgumentParser(prog='snet-demo', description=__doc__.split('\n')[0])
+    parser.add_argument('--duration', type=float, default=90.0, help='seconds to run')
+    parser.add_argument('--flight', choices=('xy', 'rz', 'random'), default='xy')
+    parser.add_argument('--time-scale', type=float, default=10.0,
+                        help='flight seconds per wall second (default 10: 20 triplets/s)')
+    parser.add_argument('--model-path', default=None,
+                        help='learner checkpoint (default: a temporary folder)')
+    parser.add_argument('--object', action='store_true',
+                        help='switch on the external moving object after 150 s of flight')
+    parser.add_argument('--print-every', type=float, default=3.0)
+    return parser.parse_args(remove_ros_args(argv)[1:])
+
+
+def _params(params):
+    args = ['--ros-args']
+    for name, value in params.items():
+        value = ('true' if value else 'false') if isinstance(value, bool) else value
+        args += ['-p', f'{name}:={value}']
+    return args
+
+
+def _start_nodes(args, workdir):
+    sim = {'flight': args.flight, 'camera_width': 32, 'camera_height': 32,
+           'camera_rate_hz': 20.0, 'time_scale': args.time_scale, 'max_step_px': 6.0,
+           'n_levels': 3, 'env_size': 256, 'object_enabled': args.object,
+           'object_start_s': 150.0, 'object_size_px': 12, 'object_speed_px_s': 20.0}
+    collector = {'retina_height': 9, 'retina_width': 9, 'warmup': 50,
+                 'quantiser_path': os.path.join(workdir, 'quantiser.npz')}
+    learner = {'model_path': args.model_path or os.path.join(workdir, 'model.npz'),
+               'train_every': 250, 'min_triplets': 250, 'n_sensors': 6, 'n_motors': 6}
+    procs = {}
+    for name, params in (('sim', sim), ('collector', collector), ('learner', learner)):
+        log = open(os.path.join(workdir, f'{name}.log'), 'w')
+        cmd = [sys.executable, '-m', f'snet_ros.nodes.{name}_node'] + _params(params)
+        procs[name] = (subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT), log)
+    return procs, learner['model_path']
+
+
+def _stop(procs):
+    for proc, _ in procs.values():
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + 15
+    for proc, log in procs.values():
+        try:
+            proc.wait(max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        log.close()
+
+
+def main(args=None):
+    """Run the demo; return 0 when all three nodes ran to the end."""
+    args = _parse(sys.argv if args is None else ['snet-demo'] + list(args))
+    os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(1, 101)))
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ.setdefault('OMP_NUM_THREADS', '1')
+    workdir = tempfile.mkdtemp(prefix='snet-demo-')
+    print(f"snet-demo: ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, logs in {workdir}")
+    procs, model_path = _start_nodes(args, workdir)
+
+    import rclpy
+    from geometry_msgs.msg import PointStamped
+    from rclpy.executors import ExternalShutdownException
+    from std_msgs.msg import String
+
+    rclpy.init()
+    node = rclpy.create_node('snet_demo')
+    state = {'status': {}, 'collector': {}, 'scores': []}
+    node.create_subscription(String, 'snet/status',
+                             lambda m: state.update(status=json.loads(m.data)), 10)
+    node.create_subscription(String, 'snet/collector_status',
+                             lambda m: state.update(collector=json.loads(m.data)), 10)
+    node.create_subscription(PointStamped, 'snet/exafference',
+                             lambda m: state['scores'].append(m.point.x), 100)
+    ok = True
+    start = last = time.monotonic()
+    try:
+        while time.monotonic() - start < args.duration:
+            rclpy.spin_once(node, timeout_sec=0.1)
+            dead = [n for n, (p, _) in procs.items() if p.poll() is not None]
+            if dead:
+                print(f'snet-demo: {", ".join(dead)} exited early; see {workdir}')
+                ok = False
+                break
+            if time.monotonic() - last >= args.print_every:
+                last = time.monotonic()
+                _print_progress(time.monotonic() - start, state)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+        _stop(procs)
+    print(f'snet-demo: stopped; model in {model_path}')
+    return 0 if ok else 1
+
+
+def _print_progress(elapsed, state):
+    s, c = state['status'], state['collector']
+    line = (f'[{elapsed:5.1f} s] collector: {c.get("n_triplets", 0)} triplets, '
+            f'{c.get("n_actions", 0)} actions | learner: {s.get("n_received", 0)} received, '
+            f'{s.get("n_trainings", 0)} trainings' + (' (training)' if s.get('training') else ''))
+    t = s.get('last_training')
+    if t:
+        line += (f' | RMSE {t["rmse"]:.4f} vs identity {t["identity_rmse"]:.4f}, '
+                 f'patch mean {t["patch_mean_rmse"]:.4f}')
+    scores = state['scores'][-40:]
+    if scores:
+        line += f' | exafference {sum(scores) / len(scores):.2f}'
+    print(line, flush=True)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

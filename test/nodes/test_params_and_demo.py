@@ -1,0 +1,48 @@
+"""Parameters: YAML defaults match the nodes, bad values are refused; the demo runs."""
+
+from pathlib import Path
+import py_compile
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from snet_ros.nodes import collector_node, learner_node, sim_node
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize('module, node', [(sim_node, 'sim'), (collector_node, 'collector'),
+                                          (learner_node, 'learner')])
+def test_config_yaml_holds_every_parameter_with_its_default(module, node):
+    config = yaml.safe_load((REPO_ROOT / 'config' / f'{node}.yaml').read_text())
+    values = config[node]['ros__parameters']
+    assert values == {p.name: p.default for p in module.PARAMS}
+    assert all(p.description for p in module.PARAMS)
+
+
+def test_an_invalid_parameter_stops_the_node_at_start_with_the_reason(ros_domain_id):
+    proc = subprocess.run(
+        [sys.executable, '-m', 'snet_ros.nodes.collector_node', '--ros-args', '-p',
+         'image_transport:=carrier_pigeon'], capture_output=True, text=True, timeout=60,
+        cwd=REPO_ROOT)
+    assert proc.returncode != 0
+    assert 'image_transport' in proc.stderr and 'must be one of' in proc.stderr
+
+
+def test_launch_file_compiles():
+    py_compile.compile(str(REPO_ROOT / 'launch' / 'snet.launch.py'), doraise=True)
+
+
+@pytest.mark.slow
+def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
+    proc = subprocess.run(
+        [sys.executable, '-m', 'snet_ros.nodes.demo', '--duration', '12', '--print-every',
+         '2', '--model-path', str(tmp_path / 'm.npz')], capture_output=True, text=True,
+        timeout=90, cwd=REPO_ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert f'ROS_DOMAIN_ID={ros_domain_id}' in proc.stdout
+    lines = [line for line in proc.stdout.splitlines() if 'collector:' in line]
+    assert lines and 'learner:' in lines[-1]
+    assert ' 0 triplets' not in lines[-1]
