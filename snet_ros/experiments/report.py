@@ -42,13 +42,16 @@ FULL_REPORT = {'compare': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_act
 
 
 def run_all(quick=False, runs=None, seed=0, environment='texture', recording=None,
-            progress=None):
+            progress=None, plan=None):
     """Run every experiment; return the results dict that the report is made from.
 
-    A failing drone experiment (no recording) is recorded as ``{'skipped': reason}``.
+    ``plan`` (like :data:`QUICK_REPORT`) overrides the sizes; a failing drone experiment (no
+    recording) is recorded as ``{'skipped': reason}``.
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
-    plan = {k: dict(v) for k, v in (QUICK_REPORT if quick else FULL_REPORT).items()}
+    if plan is None:
+        plan = QUICK_REPORT if quick else FULL_REPORT
+    plan = {k: dict(v) for k, v in plan.items()}
     if runs is not None:
         for v in plan.values():
             v['runs'] = int(runs)
@@ -328,7 +331,7 @@ def render_html(results, figs=None, meta=None):
 
 
 def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', recording=None,
-                progress=None, command=None):
+                progress=None, command=None, plan=None):
     """Run everything, write ``out_dir/results.json`` and ``out_dir/report.html``.
 
     Returns
@@ -341,7 +344,7 @@ def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = run_all(quick=quick, runs=runs, seed=seed, environment=environment,
-                      recording=recording, progress=progress)
+                      recording=recording, progress=progress, plan=plan)
     meta = {'quick': bool(quick), 'seed': int(seed), 'command': command,
             'created': datetime.datetime.now().isoformat(timespec='seconds')}
     results['meta'] = meta

@@ -1,0 +1,152 @@
+"""``snet-inspect model.npz --out DIR``: draw the maps of a saved SNet model.
+
+Works on any file written by :meth:`snet_ros.core.model.SNet.save`, including the learner
+node's (extra arrays and metadata are ignored, except a ``protocol`` entry ``'xy'``/``'rz'`` in
+the user metadata, which labels the action grid). Writes PNGs and an ``index.html`` showing
+them: the RF map with its Voronoi split, the RF overlap, the MF map (on the 9x9 action grid if
+the model has 81 actions, in id order otherwise), and for a few actions the flow map and the
+predictor matrix ``P^q``.
+"""
+
+import argparse
+import html
+import json
+from pathlib import Path
+import sys
+
+import numpy as np
+
+__all__ = ['main', 'inspect_model', 'pick_actions']
+
+
+def pick_actions(n_actions, grid_shape=None, count=4):
+    """A few action ids to draw: grid corners and edge middles, else evenly spaced ids."""
+    if grid_shape is not None:
+        rows, cols = grid_shape
+        cells = [(rows - 1, cols - 1), (rows // 2, cols - 1), (rows - 1, cols // 2), (0, 0),
+                 (rows // 2, 0), (0, cols // 2)]
+        return [r * cols + c for r, c in cells[:count]]
+    return sorted(set(int(v) for v in np.linspace(0, n_actions - 1, min(count, n_actions))))
+
+
+def _action_label(q, protocol, grid_shape):
+    if protocol is not None:
+        params = protocol.action_params[q]
+        return f'{q}: u = ({params[0]:g}, {params[1]:g})'
+    if grid_shape is not None:
+        return f'{q} (grid row {q // grid_shape[1]}, col {q % grid_shape[1]})'
+    return str(q)
+
+
+def inspect_model(path, out_dir, actions=None, threshold=0.25):
+    """Draw the maps of the model at ``path`` into ``out_dir``; return the written paths.
+
+    Raises
+    ------
+    snet_ros.core.errors.ModelFileError
+        If the file is not a readable SNet model.
+    """
+    from snet_ros.core.model import SNet
+    from snet_ros.viz import figures, maps
+    model, _, user = SNet.load(path, with_extras=True)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    shape = model.retina_shape_
+    S, M = model.S_, model.M_
+    n_actions = model.n_actions_
+    grid_shape = (9, 9) if n_actions == 81 else None
+    protocol = None
+    if grid_shape is not None and isinstance(user, dict) and user.get('protocol') in ('xy', 'rz'):
+        from snet_ros.sim import get_protocol
+        protocol = get_protocol(user['protocol'])
+    if actions is None:
+        actions = pick_actions(n_actions, grid_shape)
+    bad = [q for q in actions if not 0 <= int(q) < n_actions]
+    if bad:
+        msg = f'snet-inspect (--actions): ids {bad} out of range [0, {n_actions})'
+        raise ValueError(msg)
+    written = []
+
+    def save(name, fig_or_rgb, caption):
+        p = out / name
+        if isinstance(fig_or_rgb, np.ndarray):
+            p.write_bytes(maps.encode_png(fig_or_rgb))
+        else:
+            figures.save_figure(fig_or_rgb, p, dpi=90)
+        written.append((p, caption))
+
+    save('rf_map.png', figures.rf_map_figure(S, shape, voronoi=True),
+         'Receptive fields (argmax colour, Voronoi split of the centroids)')
+    save('rf_overlap.png', maps.rf_overlap_map(S, shape, scale=16),
+         'RF overlap: hue = blend of RF colours, brightness = total weight')
+    axes = {}
+    if protocol is not None:
+        rows, cols = protocol.grid_shape
+        g = protocol.action_params.reshape(rows, cols, 2)
+        axes = dict(row_values=list(g[:, 0, 1]), col_values=list(g[0, :, 0]),
+                    row_label=protocol.axis_labels[1], col_label=protocol.axis_labels[0])
+    save('mf_map.png', figures.mf_map_figure(M, grid_shape, **axes),
+         'Movement fields on the 9x9 action grid' if grid_shape else
+         f'Movement fields of {n_actions} actions (no grid: id order)')
+    for q in actions:
+        q = int(q)
+        Pq = model.predictors([q])[0]
+        label = _action_label(q, protocol, grid_shape)
+        vec = protocol.action_params[q] if protocol is not None and protocol.name == 'xy' \
+            else None
+        save(f'flow_action{q}.png',
+             figures.flow_map_figure(S, Pq, shape, threshold=threshold, action_name=label,
+                                     voronoi=True, action_vector=vec),
+             f'Flow map, action {label} (links with P^q > {threshold:g})')
+        save(f'predictor_action{q}.png',
+             figures.predictor_matrix_figure(Pq, title=f'P^q, action {label}'),
+             f'Predictor matrix, action {label}')
+    if model.history_:
+        save('training.png', figures.training_curves_figure(model.history_),
+             'Training curves')
+    info = {'file': str(path), 'n_sensors': int(S.shape[0]), 'n_motors': int(M.shape[1]),
+            'n_actions': int(n_actions), 'retina_shape': list(shape),
+            'n_iter': int(model.n_iter_), 'used_rfs': int(len(maps.used_rfs(S))),
+            'rfs_contiguous': bool(maps.contiguous_rfs(S, shape)),
+            'parameter_counts': model.parameter_counts()}
+    body = ''.join(f'<figure><img src="{html.escape(p.name)}" alt="{html.escape(c)}">'
+                   f'<figcaption>{html.escape(c)}</figcaption></figure>' for p, c in written)
+    page = ('<!DOCTYPE html><html lang="en"><head><meta charset="utf-8"><title>snet-inspect: '
+            f'{html.escape(Path(path).name)}</title><style>body{{font-family:sans-serif}}'
+            'figure{display:inline-block;vertical-align:top;margin:0.5em}'
+            'figcaption{font-size:0.8em;max-width:28em}</style></head><body>'
+            f'<h1>{html.escape(Path(path).name)}</h1><pre>'
+            f'{html.escape(json.dumps(info, indent=1))}</pre>{body}</body></html>')
+    (out / 'index.html').write_text(page, encoding='utf-8')
+    return [p for p, _ in written] + [out / 'index.html']
+
+
+def main(args=None):
+    """Entry point of ``snet-inspect``; returns the exit code."""
+    try:
+        from rclpy.utilities import remove_ros_args
+        argv = remove_ros_args(sys.argv if args is None else ['snet-inspect'] + list(args))[1:]
+    except ImportError:  # pragma: no cover
+        argv = sys.argv[1:] if args is None else list(args)
+    parser = argparse.ArgumentParser(prog='snet-inspect',
+                                     description='Draw the maps of a saved SNet model (.npz).')
+    parser.add_argument('model', help='model file written by SNet.save (or the learner node)')
+    parser.add_argument('--out', required=True, help='output folder for PNGs and index.html')
+    parser.add_argument('--actions', type=int, nargs='+', default=None,
+                        help='action ids whose flow map and predictor to draw')
+    parser.add_argument('--threshold', type=float, default=0.25,
+                        help='flow-map link threshold on P^q entries (default 0.25)')
+    parsed = parser.parse_args(argv)
+    from snet_ros.core.errors import ModelFileError
+    try:
+        paths = inspect_model(parsed.model, parsed.out, parsed.actions, parsed.threshold)
+    except (ModelFileError, ValueError, OSError) as err:
+        print(f'snet-inspect: error: {err}', file=sys.stderr)
+        return 2
+    for p in paths:
+        print(p)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,76 @@
+"""The comparison experiment (IV-B) as a library function, on tiny data."""
+
+import json
+
+import numpy as np
+import pytest
+
+from snet_ros.experiments import compare
+from snet_ros.experiments.tables import compare_tables
+
+TINY = dict(runs=2, seed=3, environment='texture', n_per_action=4, max_iter=4, env_size=256,
+            tanh_max_iter=20)
+
+
+@pytest.fixture(scope='module')
+def result():
+    return compare.run_compare('xy', **TINY)
+
+
+def test_run_compare_is_json_serialisable(result):
+    assert json.loads(json.dumps(result))['experiment'] == 'compare'
+
+
+def test_run_compare_reports_every_model_with_per_run_values(result):
+    assert set(result['models']) == set(compare.MODEL_NAMES)
+    for entry in result['models'].values():
+        assert len(entry['rmse_runs']) == 2
+        assert entry['rmse_mean'] == pytest.approx(np.mean(entry['rmse_runs']))
+        assert entry['rmse_std'] == pytest.approx(np.std(entry['rmse_runs'], ddof=1))
+        for key in ('params_all', 'params_nonzero', 'params_ge_1e-3'):
+            assert key in entry
+    assert result['models']['SNet']['params_all'] == 3483
+    assert result['models']['NNet']['params_all'] == 5013
+
+
+def test_run_compare_records_settings_and_seeds(result):
+    s = result['settings']
+    assert s['seeds'] == [3, 4]
+    assert s['protocol'] == 'xy' and s['runs'] == 2
+    assert s['n_per_action'] == {'train': 4, 'val': 2, 'test': 4}
+    assert s['version']
+
+
+def test_run_compare_counts_wins_and_contiguity_per_run(result):
+    runs = result['runs']
+    assert result['summary']['snet_beat_both'] == sum(r['snet_beat_both'] for r in runs)
+    assert result['summary']['rfs_contiguous'] == sum(r['rfs_contiguous'] for r in runs)
+    for r in runs:
+        assert r['snet_beat_both'] == (r['rmse']['SNet'] < min(r['rmse']['NNet'],
+                                                               r['rmse']['nNNet']))
+        assert r['rfs_contiguous'] == all(n == 1 for n in r['rf_components'].values())
+
+
+def test_run_compare_same_seed_gives_same_rmse(result):
+    again = compare.run_compare('xy', **dict(TINY, runs=1))
+    assert again['runs'][0]['rmse'] == pytest.approx(result['runs'][0]['rmse'])
+
+
+def test_compare_tables_show_ours_beside_the_paper(result):
+    t1 = compare_tables(result)[0]
+    rows = {row[0]: row for row in t1.rows}
+    assert rows['All parameters'][1:4] == ['3483', '5013', '1.44']
+    assert rows['Average RMSE'][4] == '0.1004'
+    assert 'SNet beat both nets in' in compare_tables(result)[-1].note
+
+
+def test_action_id_finds_paper_actions_and_refuses_unknown():
+    assert compare.action_id('xy', (4, 4)) == 80
+    assert compare.action_id('rz', (50, 1.0)) == 9 * 4 + 6
+    with pytest.raises(ValueError, match='no action'):
+        compare.action_id('xy', (5, 0))
+
+
+def test_run_compare_refuses_zero_runs():
+    with pytest.raises(ValueError, match='runs'):
+        compare.run_compare('xy', **dict(TINY, runs=0))

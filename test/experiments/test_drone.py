@@ -1,0 +1,33 @@
+"""The real-recording experiment (IV-G) on the shipped sample bag and on a missing one."""
+
+from pathlib import Path
+import json
+
+import numpy as np
+import pytest
+
+from snet_ros.experiments import drone
+
+BAG = Path(__file__).resolve().parents[2] / 'bags' / 'ardrone_sim.bag'
+
+
+def test_default_recording_names_the_folder_when_it_holds_no_bag(tmp_path):
+    with pytest.raises(ValueError, match='no sample recording'):
+        drone.default_recording(tmp_path)
+
+
+def test_run_drone_refuses_a_path_that_is_not_a_recording(tmp_path):
+    with pytest.raises(ValueError, match='cannot build triplets'):
+        drone.run_drone(tmp_path / 'missing.bag', runs=1, max_iter=2)
+
+
+@pytest.mark.skipif(not BAG.is_file(), reason='sample bag bags/ardrone_sim.bag not present')
+def test_run_drone_fits_9_and_16_rfs_on_the_sample_bag():
+    res = drone.run_drone(BAG, sizes=(9, 16), runs=1, max_iter=3)
+    json.dumps(res)
+    assert [e['n_sensors'] for e in res['sizes']] == [9, 16]
+    assert res['settings']['n_triplets'] > 10
+    for e in res['sizes']:
+        assert np.isfinite(e['rmse_mean'])
+        assert len(e['per_pixel_rmse']) == 225
+    assert set(res['references']) == {'NNet', 'identity', 'patch mean'}
