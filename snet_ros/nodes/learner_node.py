@@ -48,6 +48,7 @@ combinations from the collector) get the identity prediction and no score; they 
 
 import json
 import os
+import sys
 import threading
 import time
 import warnings
@@ -156,6 +157,9 @@ class LearnerNode(Node):
         self.create_service(Trigger, 'snet/reset', self.on_reset)
         self.create_timer(p['status_period_s'], self.publish_status)
         self._resume()
+        # The fit holds the GIL between numpy calls; a short switch interval hands it back to
+        # the executor thread quickly, so predictions are not held up by a training.
+        sys.setswitchinterval(0.0005)
         self.trainer = threading.Thread(target=self._train_loop, name='snet-train', daemon=True)
         self.trainer.start()
         self.get_logger().info(
