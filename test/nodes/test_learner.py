@@ -1,6 +1,5 @@
 """The learner node: checkpoints survive kill -9, Ctrl-C saves, the buffer is bounded."""
 
-import os
 import signal
 import time
 
