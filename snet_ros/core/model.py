@@ -16,6 +16,8 @@ __all__ = ['SNet']
 
 _LOG = logging.getLogger(__name__)
 _KIND = 'snet_ros.SNet'
+# Default iterations per outer iteration of each solver (see ``s_steps``).
+_S_STEPS = {'fast': 40, 'alternating': 10, 'plain': 1}
 _VERSION = 1
 
 
@@ -48,12 +50,14 @@ class SNet(PredictorMixin):
         Relative improvement that resets ``patience``.
     p_steps, m_steps : int, default=30
         Accelerated projected gradient steps on the (convex, exactly conditioned) P and M blocks
-        (4 * p_steps on P before the first iteration; ``solver='fast'`` then updates P and M
-        jointly with S).
-    s_steps : int, default=40
-        Iterations of bound-constrained L-BFGS on S, M and P jointly per iteration (one
-        line-searched projected gradient step on S with ``solver='plain'``). Between iterations
-        S and M are renormalised and L-BFGS restarts; 10 restarts too often (2x slower on ExpXY).
+        per iteration with ``solver='alternating'``; before the first iteration of any solver,
+        ``4 * p_steps`` on P.
+    s_steps : int, optional
+        Per iteration: bound-constrained L-BFGS iterations on S, M and P jointly with
+        ``solver='fast'`` (default 40; between iterations S and M are renormalised and L-BFGS
+        restarts, and 10 restarts too often: 2x slower on ExpXY), on S alone with
+        ``'alternating'`` (default 10), and line-searched projected gradient steps on S with
+        ``'plain'`` (always 1).
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.
@@ -61,9 +65,14 @@ class SNet(PredictorMixin):
         ``'partition'`` starts from a random partition of pixels among RFs and of actions among
         MFs, plus ``init_noise``; ``'uniform'`` draws every entry at random.
     init_noise : float, default=0.01
-    solver : {'fast', 'plain'}, default='fast'
-        ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and iteration
-        (the reference the benchmark compares against).
+    solver : {'fast', 'alternating', 'plain'}, default='fast'
+        ``'alternating'`` is Algorithm 1 block by block: P, then M, then S, each solved further
+        per iteration (accelerated projected gradient with exact Lipschitz steps on P and M,
+        L-BFGS-B on S). ``'fast'`` keeps Algorithm 1's projection and norm constraints but
+        takes the three blocks together in one block-scaled L-BFGS-B per iteration, which needs
+        about half the image products to reach the same plateau (bench/bench_solver.py).
+        ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and
+        iteration (the reference the benchmark compares against).
     random_state : None, int or numpy.random.Generator, default=0
     time_budget_s : float, optional
         Stop after this much wall time (the stopping is reported in ``stopped_``).
@@ -88,7 +97,7 @@ class SNet(PredictorMixin):
     """
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=40,
+                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
                  random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
@@ -132,11 +141,14 @@ class SNet(PredictorMixin):
                 raise ValueError(msg)
         for name in ('p_steps', 'm_steps', 's_steps'):
             value = getattr(self, name)
+            if name == 's_steps' and value is None:
+                continue
             if not isinstance(value, (int, np.integer)) or value < 1:
                 msg = f'{caller}: {name} must be a positive integer, got {value!r}'
                 raise ValueError(msg)
-        if self.solver not in ('fast', 'plain'):
-            msg = f"{caller}: solver must be 'fast' or 'plain', got {self.solver!r}"
+        if self.solver not in _S_STEPS:
+            msg = (f"{caller}: solver must be 'fast', 'alternating' or 'plain', "
+                   f'got {self.solver!r}')
             raise ValueError(msg)
         if self.init not in ('partition', 'uniform'):
             msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
@@ -147,12 +159,13 @@ class SNet(PredictorMixin):
 
     def _settings(self, n_actions):
         plain = self.solver == 'plain'
+        s_steps = 1 if plain else int(self.s_steps or _S_STEPS[self.solver])
         return _solver.SolverSettings(
             max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
-            s_steps=1 if plain else int(self.s_steps),
-            s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
-            m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain)
+            s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
+            m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
+            alternating=self.solver == 'alternating')
 
     # -- fitting ----------------------------------------------------------------------------------
 

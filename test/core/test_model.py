@@ -128,7 +128,7 @@ def test_bad_constructor_arguments_are_refused_at_fit(xy_splits):
     train, _, _ = xy_splits
     with pytest.raises(ValueError, match='n_sensors must be a positive integer'):
         SNet(n_sensors=0).fit(*train.as_fit_args())
-    with pytest.raises(ValueError, match="solver must be 'fast' or 'plain'"):
+    with pytest.raises(ValueError, match="solver must be 'fast', 'alternating' or 'plain'"):
         SNet(solver='magic').fit(*train.as_fit_args())
 
 
@@ -196,3 +196,15 @@ def test_saving_never_leaves_a_partial_file(fitted, tmp_path, monkeypatch):
     assert path.read_bytes() == good
     assert [p.name for p in tmp_path.iterdir()] == ['model.npz']
     assert zipfile.is_zipfile(path)
+
+
+def test_the_alternating_and_fast_solvers_reach_similar_fits(xy_splits):
+    train, val, test = xy_splits
+    kw = dict(n_sensors=4, n_motors=4, max_iter=40, patience=5, random_state=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', ConvergenceWarning)
+        fast = SNet(solver='fast', **kw).fit(*train.as_fit_args(), validation=val.as_fit_args())
+        alt = SNet(solver='alternating', **kw).fit(*train.as_fit_args(),
+                                                    validation=val.as_fit_args())
+    a, b = fast.rmse(*test.as_fit_args()), alt.rmse(*test.as_fit_args())
+    assert abs(a - b) / b < 0.05
