@@ -196,10 +196,12 @@ class OnlineSNet(PredictorMixin):
         ``N_b``, the most triplets kept; older ones are dropped.
     p_steps, m_steps : int, default=5
         FISTA steps on P and M per :meth:`partial_fit` call.
-    s_every : int, default=20
+    s_every : int, default=50
         Triplets between S steps.
-    s_steps : int, default=4
-        L-BFGS-B iterations per S step.
+    s_steps : int, default=10
+        L-BFGS-B iterations per S step. Fewer, longer S steps learn faster for the same work:
+        L-BFGS-B restarts its curvature memory at every call (after a switch from 'texture' to
+        'dstripes', 50 x 10 reached a test RMSE of 0.045 in 2750 triplets, 20 x 4 only 0.07).
     warmup : int, default=200
         No parameter is updated until the buffer holds this many triplets (a few triplets would
         pull P and M of a batch-fitted model onto them).
@@ -241,8 +243,8 @@ class OnlineSNet(PredictorMixin):
                     's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 'random_state')
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 forgetting=0.999, buffer_size=3000, p_steps=5, m_steps=5, s_every=20,
-                 s_steps=4, warmup=200, s_norm=None, m_norm=None, init='partition',
+                 forgetting=0.999, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
+                 s_steps=10, warmup=200, s_norm=None, m_norm=None, init='partition',
                  init_noise=0.01, new_actions='grow', random_state=0):
         self.n_sensors = n_sensors
         self.n_motors = n_motors

@@ -110,6 +110,7 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    n_sensors=9, n_motors=9, n_before=1000, n_after=4000, eval_every=100,
                    n_offline_per_action=37, offline_max_iter=400, n_test_per_action=5,
                    retrain_every=500, retrain_window=3000, retrain_max_iter=60,
+                   retrain_solver='fast', offline_solvers=('fast', 'alternating'),
                    online_params=None, tolerance=0.10, seed=0, progress=None):
     """Stream A then B to an online and a periodically retrained SNet; see the module docstring.
 
@@ -127,6 +128,12 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         Training triplets per action of the offline models (half as many for validation).
     retrain_every, retrain_window, retrain_max_iter : int
         The periodic batch learner's schedule, window and iteration cap.
+    retrain_solver : str, default='fast'
+        ``SNet(solver=...)`` of the periodic batch learner.
+    offline_solvers : tuple of str, default=('fast', 'alternating')
+        The offline models of A and B are fitted with each of these ``SNet`` solvers and the one
+        with the lowest test RMSE is kept: the target is the best offline model we can fit, not
+        a solver's bad day.
     online_params : dict, optional
         Extra :class:`OnlineSNet` arguments (``buffer_size`` defaults to ``retrain_window``).
     progress : callable, optional
@@ -153,17 +160,25 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
     snet_params = {'n_sensors': n_sensors, 'n_motors': n_motors, 'n_actions': 81,
                    'retina_shape': shape, 'random_state': seed}
 
-    fitted, ref_rmse, fit_s = [], [], []
+    fitted, ref_rmse, fit_s, offline_runs = [], [], [], []
     for k, (train, val) in enumerate(offline):
-        t0 = time.perf_counter()
-        model = _fit_snet(train.I0, train.I1, train.actions,
-                          validation=(val.I0, val.I1, val.actions), max_iter=offline_max_iter,
-                          **snet_params)
-        fit_s.append(time.perf_counter() - t0)
-        fitted.append(model)
-        ref_rmse.append(model.rmse(tests[k].I0, tests[k].I1, tests[k].actions))
-        say(f'offline model on {"AB"[k]}: test RMSE {ref_rmse[-1]:.4f} '
-            f'({model.n_iter_} iterations, {fit_s[-1]:.0f} s)')
+        best = None
+        for solver in offline_solvers:
+            t0 = time.perf_counter()
+            model = _fit_snet(train.I0, train.I1, train.actions,
+                              validation=(val.I0, val.I1, val.actions),
+                              max_iter=offline_max_iter, solver=solver, **snet_params)
+            seconds = time.perf_counter() - t0
+            err = model.rmse(tests[k].I0, tests[k].I1, tests[k].actions)
+            offline_runs.append({'env': 'AB'[k], 'solver': solver, 'test_rmse': float(err),
+                                 'n_iter': int(model.n_iter_), 'fit_s': float(seconds)})
+            say(f'offline model on {"AB"[k]} (solver {solver!r}): test RMSE {err:.4f} '
+                f'({model.n_iter_} iterations, {seconds:.0f} s)')
+            if best is None or err < best[1]:
+                best = (model, err, seconds)
+        fitted.append(best[0])
+        ref_rmse.append(best[1])
+        fit_s.append(best[2])
     model_a = fitted[0]
     jump = model_a.rmse(tests[1].I0, tests[1].I1, tests[1].actions)
     say(f'model A on B before adapting: {jump:.4f}')
@@ -205,7 +220,8 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         if t > 0 and t % retrain_every == 0:
             wx, wy, wa = (np.array(v) for v in zip(*window))
             t0 = time.perf_counter()
-            model = _fit_snet(wx, wy, wa, max_iter=retrain_max_iter, **snet_params)
+            model = _fit_snet(wx, wy, wa, max_iter=retrain_max_iter, solver=retrain_solver,
+                              **snet_params)
             retrain_s.append(time.perf_counter() - t0)
             say(f'batch: retrained at {t} triplets in {retrain_s[-1]:.1f} s, '
                 f'test RMSE {score(model, t):.4f}')
@@ -231,10 +247,12 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    'n_offline_per_action': n_offline_per_action,
                    'offline_max_iter': offline_max_iter, 'n_test_per_action': n_test_per_action,
                    'retrain_every': retrain_every, 'retrain_window': retrain_window,
-                   'retrain_max_iter': retrain_max_iter, 'online_params': online.get_params(),
+                   'retrain_max_iter': retrain_max_iter, 'retrain_solver': retrain_solver,
+                   'offline_solvers': list(offline_solvers),
+                   'online_params': online.get_params(),
                    'tolerance': tolerance, 'seed': seed},
         'reference': {'offline_a_rmse': float(ref_rmse[0]), 'offline_b_rmse': float(ref_rmse[1]),
-                      'offline_fit_s': [float(v) for v in fit_s],
+                      'offline_fit_s': [float(v) for v in fit_s], 'offline_runs': offline_runs,
                       'model_a_on_b_rmse': float(jump)},
         'online': {**summary(curve_on, online_s),
                    'update_ms': {'p50': float(np.percentile(ms, 50)),
@@ -247,14 +265,15 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
 
 def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_sensors=9,
                       n_motors=9, n_per_action=25, passes=6, batch_max_iter=400, batch_size=20,
-                      online_params=None, seed=0, progress=None):
+                      batch_solvers=('fast', 'alternating'), online_params=None, seed=0,
+                      progress=None):
     """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
     times, against the batch solver's plateau on the same data.
 
-    The batch model is fitted with early stopping on a validation set; both are scored on a test
-    set. The online model starts from scratch (same seed) and gets the training set in
-    mini-batches of ``batch_size`` (one P/M step per call, an S step every ``s_every``
-    triplets); ``s_steps`` defaults to 10, the batch solver's L-BFGS-B iterations per S block.
+    The batch model is fitted with early stopping on a validation set, once per solver in
+    ``batch_solvers``, and the lowest test RMSE is the plateau; all are scored on a test set.
+    The online model starts from scratch (same seed) and gets the training set in mini-batches
+    of ``batch_size`` (one P/M step per call, an S step every ``s_every`` triplets).
 
     Returns
     -------
@@ -269,17 +288,20 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
     val = make_triplets(scene, 'xy', max(1, n_per_action // 2), shape, rng)
     test = make_triplets(scene, 'xy', n_per_action, shape, rng)
     args = (test.I0, test.I1, test.actions)
-    t0 = time.perf_counter()
-    batch = _fit_snet(train.I0, train.I1, train.actions,
-                      validation=(val.I0, val.I1, val.actions), n_sensors=n_sensors,
-                      n_motors=n_motors, n_actions=81, max_iter=batch_max_iter,
-                      random_state=seed)
-    batch_s = time.perf_counter() - t0
-    batch_rmse = batch.rmse(*args)
-    say(f'plateau: batch SNet {batch_rmse:.4f} ({batch.n_iter_} iterations, {batch_s:.0f} s)')
+    batch_runs = []
+    for solver in batch_solvers:
+        t0 = time.perf_counter()
+        batch = _fit_snet(train.I0, train.I1, train.actions,
+                          validation=(val.I0, val.I1, val.actions), n_sensors=n_sensors,
+                          n_motors=n_motors, n_actions=81, max_iter=batch_max_iter,
+                          solver=solver, random_state=seed)
+        batch_runs.append({'solver': solver, 'test_rmse': float(batch.rmse(*args)),
+                           'n_iter': int(batch.n_iter_), 'fit_s': time.perf_counter() - t0})
+        say(f"plateau: batch SNet ({solver!r}) {batch_runs[-1]['test_rmse']:.4f} "
+            f"({batch.n_iter_} iterations, {batch_runs[-1]['fit_s']:.0f} s)")
+    batch_rmse = min(r['test_rmse'] for r in batch_runs)
     n = train.actions.shape[0]
-    params = {'forgetting': 1.0, 'buffer_size': n, 'warmup': 0, 's_steps': 10,
-              **(online_params or {})}
+    params = {'forgetting': 1.0, 'buffer_size': n, 'warmup': 0, **(online_params or {})}
     online = OnlineSNet(n_sensors, n_motors, n_actions=81, retina_shape=shape,
                         random_state=seed, **params)
     per_pass = []
@@ -294,8 +316,8 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
     return {'config': {'env': _label(env), 'n_per_action': n_per_action, 'passes': passes,
                        'batch_size': batch_size, 'online_params': online.get_params(),
                        'seed': seed},
-            'batch_rmse': float(batch_rmse), 'batch_iter': int(batch.n_iter_),
-            'batch_s': float(batch_s), 'online_rmse': [float(v) for v in per_pass],
+            'batch_rmse': float(batch_rmse), 'batch_runs': batch_runs,
+            'online_rmse': [float(v) for v in per_pass],
             'online_s': float(time.perf_counter() - t0),
             'gap': [float(v / batch_rmse - 1.0) for v in per_pass]}
 
@@ -318,6 +340,9 @@ def format_report(res, plateau=None):
             f" (target within {c['tolerance']:.0%}: "
             f"{res['online']['recovery']['target']:.4f}); A's model on B: "
             f"{ref['model_a_on_b_rmse']:.4f}",
+            'offline fits (the best per environment is kept): ' + '; '.join(
+                f"{r['env']} {r['solver']} {r['test_rmse']:.4f} ({r['n_iter']} it, "
+                f"{r['fit_s']:.0f} s)" for r in ref['offline_runs']),
             f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
             f"{'learn s':>9}",
             ]
@@ -333,7 +358,7 @@ def format_report(res, plateau=None):
                 f"{p['forgetting']}, buffer {p['buffer_size']}, S every {p['s_every']} x "
                 f"{p['s_steps']}; update p50 {u['p50']:.1f} ms, p99 {u['p99']:.1f} ms; batch: "
                 f"refit every {c['retrain_every']} on the last {c['retrain_window']}, "
-                f"{c['retrain_max_iter']} iterations)")
+                f"{c['retrain_max_iter']} iterations, solver {c['retrain_solver']!r})")
     rows.append(f"{'t':>6}{'online':>9}{'batch':>9}")
     for (t, r_on), (_, r_b) in zip(res['online']['curve'], res['batch']['curve']):
         mark = ' <- switch' if t == c['n_before'] else ''
@@ -342,7 +367,8 @@ def format_report(res, plateau=None):
         pc = plateau['config']
         rows.append(f"honesty: online (forgetting 1, buffer = all {pc['n_per_action']}x81 "
                     f"triplets) after {pc['passes']} passes: {plateau['online_rmse'][-1]:.4f} "
-                    f"vs batch plateau {plateau['batch_rmse']:.4f} ({plateau['gap'][-1]:+.1%});"
+                    f"vs best batch plateau {plateau['batch_rmse']:.4f} "
+                    f"({plateau['gap'][-1]:+.1%});"
                     ' per pass: ' + ', '.join(f'{g:+.1%}' for g in plateau['gap']))
     return '\n'.join(rows)
 
@@ -356,6 +382,8 @@ def main(args=None):
     parser.add_argument('--env-a', default='texture')
     parser.add_argument('--env-b', default='dstripes')
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--retrain-solver', default='fast',
+                        help="SNet solver of the periodic batch learner (default 'fast')")
     parser.add_argument('--no-plateau', action='store_true', help='skip the honesty check')
     opts = parser.parse_args(args)
     settings = QUICK if opts.quick else FULL
@@ -364,7 +392,7 @@ def main(args=None):
         print(msg, file=sys.stderr, flush=True)
 
     res = run_adaptation(opts.env_a, opts.env_b, seed=opts.seed, progress=progress,
-                         **settings['adaptation'])
+                         retrain_solver=opts.retrain_solver, **settings['adaptation'])
     plateau = None
     if not opts.no_plateau:
         plateau = run_plateau_check(opts.env_a, seed=opts.seed, progress=progress,

@@ -8,11 +8,12 @@ from snet_ros.experiments import adaptation
 from snet_ros.experiments.adaptation import recovery, run_adaptation, run_plateau_check
 
 TINY = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4, 'n_before': 100,
-        'n_after': 300, 'eval_every': 50, 'n_offline_per_action': 4, 'offline_max_iter': 8,
+        'n_after': 300, 'eval_every': 50, 'n_offline_per_action': 3, 'offline_max_iter': 4,
         'n_test_per_action': 2, 'retrain_every': 150, 'retrain_window': 300,
-        'retrain_max_iter': 4, 'online_params': {'warmup': 50, 's_every': 10, 's_steps': 3}}
+        'retrain_max_iter': 2, 'offline_solvers': ('fast',), 'online_params': {'warmup': 50, 's_every': 10, 's_steps': 3}}
 TINY_PLATEAU = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4,
-                'n_per_action': 3, 'passes': 2, 'batch_max_iter': 8, 'batch_size': 27}
+                'n_per_action': 3, 'passes': 2, 'batch_max_iter': 4, 'batch_size': 27,
+                'batch_solvers': ('fast',)}
 
 
 @pytest.fixture(scope='module')
@@ -55,6 +56,15 @@ def test_same_seed_gives_the_same_curves(result):
     assert again['online']['curve'] == result['online']['curve']
     assert again['batch']['curve'] == result['batch']['curve']
     assert again['reference'].keys() == result['reference'].keys()
+
+
+def test_the_reference_is_the_best_of_the_offline_solvers():
+    res = run_adaptation('texture', 'dstripes', seed=0,
+                         **{**TINY, 'n_after': 50, 'offline_solvers': ('fast', 'alternating')})
+    runs = res['reference']['offline_runs']
+    assert [(r['env'], r['solver']) for r in runs] == [
+        ('A', 'fast'), ('A', 'alternating'), ('B', 'fast'), ('B', 'alternating')]
+    assert res['reference']['offline_b_rmse'] == min(r['test_rmse'] for r in runs[2:])
 
 
 def test_plateau_check_reports_the_gap_per_pass():
