@@ -314,6 +314,9 @@ class OnlineSNet(PredictorMixin):
 
     def _allocate(self, n_pixels, n_actions, S, M, P):
         """Set the parameters and empty statistics and buffer."""
+        # the S step's L-BFGS-B lives in scipy.optimize, whose first import takes ~1-2 s: pay it
+        # here, when the model is made, not inside the first S step of a live stream
+        import scipy.optimize  # noqa: F401
         ns, nb = self.n_sensors, int(self.buffer_size)
         self.S_, self.M_, self.P_ = S, M, P
         self.n_pixels_, self.n_actions_ = int(n_pixels), int(n_actions)
@@ -565,7 +568,8 @@ class OnlineSNet(PredictorMixin):
         t0 = time.perf_counter()
         X, Y, acts, w = self.buffer_data()
         root = np.sqrt(w)[:, None]
-        data = _solver.prepare_data(X * root, Y * root, acts, self.n_actions_)
+        # float32 image products as in SNet.fit (about twice as fast; reductions stay float64)
+        data = _solver.prepare_data(X * root, Y * root, acts, self.n_actions_, dtype=np.float32)
         state = _solver.SolverState(self.S_, self.M_, self.P_)
         loss = _solver.minimise_S(state, _solver.action_predictors(self.M_, self.P_), data,
                                   int(self.s_steps))
