@@ -3,7 +3,7 @@
 set -euo pipefail
 
 # The demo's main job: one console script of .venv/bin and its arguments. Change this line.
-DEMO=(snet-experiment compare --protocol xy --runs 1)
+DEMO=(snet-demo --duration 60 --object)
 
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
