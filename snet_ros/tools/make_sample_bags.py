@@ -1,23 +1,30 @@
 """Write the sample recordings of ``bags/`` from the project's own simulator, deterministically.
 
-Run ``python -m snet_ros.tools.make_sample_bags [--out bags] [--seconds 150]``.
+Run ``python -m snet_ros.tools.make_sample_bags [--out bags] [--seconds 280]``.
 
 The flight
 ----------
-A drone flies a smooth bounded Lissajous path over the ``texture`` environment of
-:mod:`snet_ros.sim` (1024x1024 px, 0.2 m per px) with a camera looking straight *down* (the
-simulator is a flat world seen from above; the paper's AR.Drone camera looked forward). World
-frame ENU (REP 103); the environment's pixel ``(px, py)`` is ``(512 + x / 0.2, 512 - y / 0.2)``::
+A pre-planned waypoint flight (paper IV-G: a drone following GPS waypoints at about constant
+altitude) over :func:`make_terrain`, 1024x1024 px at 0.1 m per px, with a camera looking
+straight *down* (the simulator is a flat world seen from above; the paper's AR.Drone camera
+looked forward). World frame ENU (REP 103); the terrain's pixel ``(px, py)`` is
+``(512 + x / 0.1, 512 - y / 0.1)``. The plan (:func:`flight_plan`, ``default_rng(3)``) is a
+chain of straight legs inside ``|x|, |y| <= 35 m``:
 
-    x(t)   = 12 sin(0.11 t) + 4 sin(0.37 t + 1)              [m]
-    y(t)   = 12 sin(0.083 t + 0.5) + 4 sin(0.29 t + 2)       [m]
-    z(t)   = 3 + 0.4 sin(0.21 t + 0.3)                       [m]
-    yaw(t) = 0.8 sin(0.05 t) + 0.35 sin(0.23 t + 1.3)        [rad]
+* each leg is 4-12 m long, flown at ``CRUISE_MS`` = 2 m/s forward, left, back or right of
+  the current heading (a quadrotor needs not face where it goes);
+* at the start of 70 % of the legs the heading turns by 20-60 degrees (either way);
+* each leg climbs, holds or descends at 0.25 m/s, within 2.4-3.6 m (3 m at the start);
+* every change (velocity, climb rate, heading) is a raised-cosine ramp over ``TURN_S`` = 2 s
+  centred on the waypoint, so the path, its velocity and the yaw rate are smooth and the
+  pose is analytic (:class:`Flight`).
 
-A frame is the 19.2 m x 14.4 m footprint of a 48x36 camera (at z = 3 m), sampled at 2x
-resolution with :func:`snet_ros.sim.sample_retina` (rotation ``yaw``, zoom ``3 / z``) and
-area-averaged down to 48x36. (A 1-retina-pixel move per 0.5 s at top speed keeps consecutive
-frames predictable: identity beats the patch mean, as on real footage.)
+Per 0.5 s the drone moves 1 m (21 % of the 4.8 m wide footprint, about 3 retina pixels of a
+15x15 retina) on a leg, turns by up to ~23 degrees and changes altitude by up to 0.125 m.
+
+A frame is the 4.8 m x 3.6 m footprint of a 48x36 camera at z = 3 m (1 terrain px per camera
+px), sampled at 2x resolution with :func:`snet_ros.sim.sample_retina` (rotation ``yaw``, zoom
+``3 / z``) and area-averaged down to 48x36 mono8.
 
 The recordings
 --------------
@@ -30,6 +37,8 @@ The recordings
     ``/camera/image_raw/compressed`` ``sensor_msgs/CompressedImage`` (JPEG, quality 80) at
     :data:`FPS` and ``/odom`` ``nav_msgs/Odometry`` at :data:`ODOM_HZ`.
 
+:data:`FPS` = 4 is the lowest rate at which pairing at ``dt = 0.5 s`` keeps every other frame
+with a frame period to spare (the pairer keeps a frame once ``dt - 0.01 s`` has passed).
 Every message's ``header.stamp`` equals its bag time. The motion streams start before the
 first frame and end after the last one, so every pair of frames has poses around it.
 """
@@ -47,24 +56,39 @@ import numpy as np
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+from scipy.interpolate import CubicSpline
 
 from snet_ros.sim import make_environment, sample_retina
 
-__all__ = ['ARDRONE_BAG', 'Flight', 'MCAP_BAG', 'NAVDATA_MSG', 'NAVDATA_TYPE', 'main',
-           'navdata_typestore', 'render_frames', 'simulate_flight', 'write_ardrone_bag',
-           'write_mcap_bag', 'write_samples']
+__all__ = ['ARDRONE_BAG', 'Flight', 'MCAP_BAG', 'NAVDATA_MSG', 'NAVDATA_TYPE', 'flight_plan',
+           'main', 'make_terrain', 'navdata_typestore', 'render_frames', 'simulate_flight',
+           'write_ardrone_bag', 'write_mcap_bag', 'write_samples']
 
 ARDRONE_BAG = 'ardrone_sim.bag'
 MCAP_BAG = 'sim_flight_mcap'
-FPS = 8
+FPS = 4
 NAVDATA_HZ = 10
-ODOM_HZ = 5
+ODOM_HZ = 4
 WIDTH, HEIGHT = 48, 36
 T0_NS = 1_600_000_000_000_000_000
-METRES_PER_PX = 0.2
+METRES_PER_PX = 0.1
+ENV_PX_PER_CAM_PX = 1.0
 ENV_SIZE = 1024
 Z_REF = 3.0
 OVERSAMPLE = 2
+DURATION_S = 280.0
+PLAN_S = 600.0
+PLAN_SEED = 3
+BOX_M = 35.0
+LEG_M = (4.0, 12.0)
+CRUISE_MS = 2.0
+CLIMB_MS = 0.25
+ALT_M = (2.4, 3.6)
+YAW_TURN_PROB = 0.7
+YAW_TURN_DEG = (20.0, 60.0)
+TURN_S = 2.0
+TERRAIN_WEIGHT = 0.95
+TERRAIN_BAND_PX = (1024.0, 64.0)
 
 NAVDATA_TYPE = 'ardrone_autonomy/msg/Navdata'
 # ardrone_autonomy/msg/Navdata as the AR.Drone 2.0 driver publishes it (legacy navdata).
@@ -106,31 +130,68 @@ float64 tm
 """
 
 
+def _smooth_steps(t, knots, steps, width):
+    """Raised-cosine steps and their time integral: ``f(t) = sum_k steps[k] s(u_k)``.
+
+    ``u_k = (t - knots[k]) / width + 1/2`` and ``s(u) = (1 - cos(pi u)) / 2`` on ``[0, 1]``
+    (0 before, 1 after), so step ``k`` ramps up smoothly over ``width`` seconds centred on
+    ``knots[k]``. Returns ``(f, df/dt, F)`` with ``F(t) = integral of f from 0`` (valid for
+    ``knots[k] >= width / 2``), each of shape ``t.shape + steps.shape[1:]``.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    steps = np.asarray(steps, dtype=np.float64)
+    u = (t[..., None] - knots) / width + 0.5
+    uc = np.clip(u, 0.0, 1.0)
+    s = 0.5 * (1 - np.cos(np.pi * uc))
+    ds = np.where((u > 0) & (u < 1), 0.5 * np.pi / width * np.sin(np.pi * uc), 0.0)
+    big = np.where(u >= 1, u - 0.5, uc / 2 - np.sin(np.pi * uc) / (2 * np.pi))
+    big = np.where(u <= 0, 0.0, big) * width
+    out = []
+    for w in (s, ds, big):
+        out.append(np.tensordot(w, steps, axes=([-1], [0])))
+    return tuple(out)
+
+
 class Flight:
-    """The simulated trajectory (module doc) evaluated at arbitrary times, in seconds."""
+    """The planned flight of the module doc, evaluated at arbitrary times in seconds.
+
+    The plan (:func:`flight_plan`) is fixed and does not depend on ``duration_s``, so a
+    shorter flight is the start of a longer one.
+
+    Parameters
+    ----------
+    duration_s : float
+        At most :data:`PLAN_S`.
+    """
 
     def __init__(self, duration_s):
         self.duration_s = float(duration_s)
+        if not 0 < self.duration_s <= PLAN_S:
+            msg = f'Flight (duration_s): must be in (0, {PLAN_S:g}] s, got {duration_s!r}'
+            raise ValueError(msg)
+        self.plan = flight_plan()
+        p = self.plan
+        self._knots = p['t'][1:]
+        self._dv = np.diff(p['v'], axis=0)
+        self._dclimb = np.diff(p['climb'])
 
-    @staticmethod
-    def pose(t):
-        """``(x, y, z, yaw)`` arrays at times ``t`` (s)."""
+    def pose(self, t):
+        """``(x, y, z, yaw)`` arrays at times ``t`` (s); ENU metres, yaw in rad."""
         t = np.asarray(t, dtype=np.float64)
-        x = 12 * np.sin(0.11 * t) + 4 * np.sin(0.37 * t + 1)
-        y = 12 * np.sin(0.083 * t + 0.5) + 4 * np.sin(0.29 * t + 2)
-        z = Z_REF + 0.4 * np.sin(0.21 * t + 0.3)
-        yaw = 0.8 * np.sin(0.05 * t) + 0.35 * np.sin(0.23 * t + 1.3)
-        return x, y, z, yaw
+        p = self.plan
+        xy = t[..., None] * p['v'][0] + _smooth_steps(t, self._knots, self._dv, TURN_S)[2]
+        z = Z_REF + t * p['climb'][0] + _smooth_steps(t, self._knots, self._dclimb, TURN_S)[2]
+        yaw = _smooth_steps(t, self._knots, p['dyaw'][1:], TURN_S)[0]
+        return xy[..., 0], xy[..., 1], z, yaw
 
-    @staticmethod
-    def world_velocity(t):
+    def world_velocity(self, t):
         """``(vx, vy, vz, yaw_rate)`` in the world frame (analytic derivatives)."""
         t = np.asarray(t, dtype=np.float64)
-        vx = 12 * 0.11 * np.cos(0.11 * t) + 4 * 0.37 * np.cos(0.37 * t + 1)
-        vy = 12 * 0.083 * np.cos(0.083 * t + 0.5) + 4 * 0.29 * np.cos(0.29 * t + 2)
-        vz = 0.4 * 0.21 * np.cos(0.21 * t + 0.3)
-        wz = 0.8 * 0.05 * np.cos(0.05 * t) + 0.35 * 0.23 * np.cos(0.23 * t + 1.3)
-        return vx, vy, vz, wz
+        p = self.plan
+        v = p['v'][0] + _smooth_steps(t, self._knots, self._dv, TURN_S)[0]
+        vz = p['climb'][0] + _smooth_steps(t, self._knots, self._dclimb, TURN_S)[0]
+        rate = _smooth_steps(t, self._knots, p['dyaw'][1:], TURN_S)[1]
+        return v[..., 0], v[..., 1], vz, rate
 
     def body_velocity(self, t):
         """``(vx, vy, vz)`` in the body frame (x forward, y left, z up), m/s."""
@@ -140,9 +201,82 @@ class Flight:
         return c * vx + s * vy, -s * vx + c * vy, vz
 
 
+def flight_plan():
+    """The leg plan of the module doc (deterministic: ``default_rng(PLAN_SEED)``).
+
+    Returns
+    -------
+    plan : dict
+        ``t`` (n,) start times of the legs in s (``t[0] = 0``), ``v`` (n, 2) world velocity of
+        each leg in m/s, ``climb`` (n,) its climb rate in m/s, ``dyaw`` (n,) the heading
+        turn centred on each leg's start in rad (``dyaw[0] = 0``: the flight starts at yaw 0),
+        ``heading`` (n,) the heading flown on each leg, ``xy`` (n + 1, 2) and ``z`` (n + 1,)
+        the nominal waypoints (corners before smoothing).
+    """
+    rng = np.random.default_rng(PLAN_SEED)
+    xy, z, t = [np.zeros(2)], [Z_REF], [0.0]
+    heading, v, climb, dyaw, headings = 0.0, [], [], [0.0], []
+    while t[-1] < PLAN_S + 10:
+        if len(t) > 1:
+            turn = 0.0
+            if rng.random() < YAW_TURN_PROB:
+                turn = math.radians(rng.uniform(*YAW_TURN_DEG)) * rng.choice((-1.0, 1.0))
+            heading += turn
+            dyaw.append(turn)
+        for _ in range(1000):
+            side = math.radians(90.0 * rng.integers(4))  # forward, left, back, right
+            length = rng.uniform(*LEG_M)
+            direction = np.array([math.cos(heading + side), math.sin(heading + side)])
+            end = xy[-1] + length * direction
+            if np.abs(end).max() <= BOX_M:
+                break
+        rate = CLIMB_MS * rng.choice((-1.0, 0.0, 1.0))
+        duration = length / CRUISE_MS
+        # climb at CLIMB_MS, or slower where the leg would leave the altitude band
+        rate = (min(max(z[-1] + rate * duration, ALT_M[0]), ALT_M[1]) - z[-1]) / duration
+        xy.append(end)
+        z.append(z[-1] + rate * duration)
+        v.append(CRUISE_MS * direction)
+        climb.append(rate)
+        headings.append(heading)
+        t.append(t[-1] + duration)
+    return {'t': np.array(t[:-1]), 'v': np.array(v), 'climb': np.array(climb),
+            'dyaw': np.array(dyaw), 'heading': np.array(headings), 'xy': np.array(xy),
+            'z': np.array(z)}
+
+
 def simulate_flight(duration_s):
     """The :class:`Flight` of the module doc lasting ``duration_s`` seconds."""
     return Flight(duration_s)
+
+
+def make_terrain(size=ENV_SIZE, random_state=0):
+    """The ground under the flight: large soft patches over the simulator's ``texture``.
+
+    ``normalise(TERRAIN_WEIGHT * L + (1 - TERRAIN_WEIGHT) * T)`` where ``T`` is
+    ``make_environment('texture', size, random_state)`` standardised and ``L`` is standardised
+    Gaussian noise with a 1/f^2 power spectrum between ``1 / TERRAIN_BAND_PX[0]`` and
+    ``1 / TERRAIN_BAND_PX[1]`` cycles per px (fields, paths and tree crowns of a park seen from
+    a few metres up, drawn from ``default_rng(random_state)``); ``normalise`` maps the min..max
+    range to 0..1.
+
+    Returns
+    -------
+    env : ndarray of float64 of shape (size, size)
+    """
+    texture = make_environment('texture', size, random_state=random_state)
+    rng = np.random.default_rng(random_state)
+    fy = np.fft.fftfreq(size)[:, None]
+    fx = np.fft.rfftfreq(size)[None, :]
+    f = np.hypot(fx, fy)
+    f_min, f_max = 1.0 / TERRAIN_BAND_PX[0], 1.0 / TERRAIN_BAND_PX[1]
+    amp = np.where((f >= f_min) & (f <= f_max), np.maximum(f, f_min) ** -1.0, 0.0)
+    amp *= np.exp(-(f / f_max) ** 4)  # soft upper edge: no ringing
+    spec = (rng.standard_normal(f.shape) + 1j * rng.standard_normal(f.shape)) * amp
+    low = np.fft.irfft2(spec, s=(size, size))
+    parts = [(v - v.mean()) / v.std() for v in (low, texture)]
+    env = TERRAIN_WEIGHT * parts[0] + (1 - TERRAIN_WEIGHT) * parts[1]
+    return (env - env.min()) / (env.max() - env.min())
 
 
 def render_frames(flight, times_s, env=None, width=WIDTH, height=HEIGHT, chunk=64):
@@ -153,10 +287,10 @@ def render_frames(flight, times_s, env=None, width=WIDTH, height=HEIGHT, chunk=6
     flight : Flight
     times_s : ndarray of shape (n,)
     env : ndarray of shape (H, W), optional
-        Default ``make_environment('texture', 1024, random_state=0)``.
+        Default :func:`make_terrain` ().
     """
     if env is None:
-        env = make_environment('texture', ENV_SIZE, random_state=0)
+        env = make_terrain()
     h, w = env.shape
     shape = (height * OVERSAMPLE, width * OVERSAMPLE)
     times_s = np.asarray(times_s, dtype=np.float64)
@@ -164,7 +298,8 @@ def render_frames(flight, times_s, env=None, width=WIDTH, height=HEIGHT, chunk=6
         t = times_s[start:start + chunk]
         x, y, z, yaw = flight.pose(t)
         centres = np.stack([w / 2 + x / METRES_PER_PX, h / 2 - y / METRES_PER_PX], axis=1)
-        patches = sample_retina(env, centres, shape, angle=yaw, zoom=Z_REF / z, border='clip')
+        zoom = OVERSAMPLE / ENV_PX_PER_CAM_PX * Z_REF / z
+        patches = sample_retina(env, centres, shape, angle=yaw, zoom=zoom, border='clip')
         for patch in patches.reshape(-1, *shape):
             small = cv2.resize(patch, (width, height), interpolation=cv2.INTER_AREA)
             yield np.clip(np.rint(small * 255.0), 0, 255).astype(np.uint8)
@@ -244,7 +379,7 @@ def _merged(*streams):
     return items
 
 
-def write_ardrone_bag(path, duration_s=150.0, fps=FPS, navdata_hz=NAVDATA_HZ, env=None):
+def write_ardrone_bag(path, duration_s=DURATION_S, fps=FPS, navdata_hz=NAVDATA_HZ, env=None):
     """Write the ROS 1 AR.Drone-layout sample (module doc) to ``path``; return ``path``."""
     path = Path(path)
     flight = simulate_flight(duration_s)
@@ -268,7 +403,7 @@ def write_ardrone_bag(path, duration_s=150.0, fps=FPS, navdata_hz=NAVDATA_HZ, en
     return path
 
 
-def write_mcap_bag(path, duration_s=150.0, fps=FPS, odom_hz=ODOM_HZ, env=None, quality=80):
+def write_mcap_bag(path, duration_s=DURATION_S, fps=FPS, odom_hz=ODOM_HZ, env=None, quality=80):
     """Write the ROS 2 mcap sample (module doc) as the bag folder ``path``; return ``path``."""
     path = Path(path)
     flight = simulate_flight(duration_s)
@@ -297,7 +432,7 @@ def write_mcap_bag(path, duration_s=150.0, fps=FPS, odom_hz=ODOM_HZ, env=None, q
     return path
 
 
-def write_samples(out, duration_s=150.0):
+def write_samples(out, duration_s=DURATION_S):
     """Write both samples into ``out`` (replacing old ones only once both are written).
 
     Returns
@@ -307,7 +442,7 @@ def write_samples(out, duration_s=150.0):
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    env = make_environment('texture', ENV_SIZE, random_state=0)
+    env = make_terrain()
     tmp = Path(tempfile.mkdtemp(prefix='.samples.', dir=out))
     try:
         write_ardrone_bag(tmp / ARDRONE_BAG, duration_s, env=env)
@@ -340,7 +475,8 @@ def main(args=None):
     default_out = Path(__file__).resolve().parents[2] / 'bags'
     parser.add_argument('--out', type=Path, default=default_out,
                         help=f'output folder (default: {default_out})')
-    parser.add_argument('--seconds', type=float, default=150.0, help='flight length (150)')
+    parser.add_argument('--seconds', type=float, default=DURATION_S,
+                        help=f'flight length (default: {DURATION_S:g})')
     opts = parser.parse_args(args)
     paths = write_samples(opts.out, opts.seconds)
     for path in paths.values():

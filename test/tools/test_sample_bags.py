@@ -38,7 +38,7 @@ def test_ardrone_sample_has_the_driver_topics_and_embeds_the_navdata_definition(
         conn = next(c for c in reader.connections if c.topic == '/ardrone/navdata')
         _, _, raw = next(reader.messages(connections=[conn]))
         nav = reader.deserialize(raw, conn.msgtype)
-    assert isinstance(nav.altd, int) and 2600 <= nav.altd <= 3400  # mm
+    assert isinstance(nav.altd, int) and 2400 <= nav.altd <= 3600  # mm
     assert -180.0 <= nav.rotZ <= 180.0
     for field in ('batteryPercent', 'magX', 'wind_comp_angle', 'motor4', 'tags_distance', 'tm'):
         assert hasattr(nav, field)
@@ -58,13 +58,39 @@ def test_integrated_navdata_follows_the_simulated_flight(tmp_path, env):
     with open_recording(bag) as rec:
         poses = list(rec.poses())
     t = np.array([(p.t_ns - samples.T0_NS) / 1e9 for p in poses])
-    x, y, z, yaw = samples.Flight.pose(t)
+    x, y, z, yaw = samples.simulate_flight(20.0).pose(t)
     got = np.array([[p.x, p.y, p.z, p.yaw] for p in poses])
     # Navdata integration starts at x = y = 0 at the first message.
     assert np.allclose(got[:, 0] - got[0, 0], x - x[0], atol=0.02)
     assert np.allclose(got[:, 1] - got[0, 1], y - y[0], atol=0.02)
     assert np.allclose(got[:, 2], z, atol=1e-3)
     assert np.allclose(got[:, 3], yaw, atol=1e-5)
+
+
+def test_a_shorter_flight_is_the_start_of_the_shipped_one():
+    t = np.linspace(0.0, 20.0, 81)
+    short, full = samples.simulate_flight(20.0), samples.simulate_flight(samples.DURATION_S)
+    assert np.array_equal(np.array(short.pose(t)), np.array(full.pose(t)))
+
+
+def test_flight_moves_a_fifth_of_the_footprint_per_half_second_and_stays_over_the_terrain():
+    flight = samples.simulate_flight(samples.DURATION_S)
+    t = np.arange(0.0, samples.DURATION_S + 1e-9, 0.5)
+    x, y, z, yaw = flight.pose(t)
+    step = np.hypot(np.diff(x), np.diff(y))
+    footprint_m = samples.WIDTH * samples.ENV_PX_PER_CAM_PX * samples.METRES_PER_PX
+    assert 0.15 < np.median(step) / footprint_m < 0.3
+    assert np.degrees(np.abs(np.diff(yaw))).max() > 15
+    assert samples.ALT_M[0] - 1e-9 <= z.min() and z.max() <= samples.ALT_M[1] + 1e-9
+    half_env_m = samples.ENV_SIZE / 2 * samples.METRES_PER_PX
+    assert np.abs(np.r_[x, y]).max() < half_env_m - footprint_m
+
+
+def test_flight_velocities_are_the_derivatives_of_the_pose():
+    flight = samples.simulate_flight(60.0)
+    t, h = np.linspace(0.1, 60.0, 400), 1e-5
+    numeric = (np.array(flight.pose(t + h)) - np.array(flight.pose(t - h))) / (2 * h)
+    assert np.allclose(numeric, np.array(flight.world_velocity(t)), atol=1e-6)
 
 
 def test_generator_is_deterministic(tmp_path, env):
