@@ -233,9 +233,11 @@ class OnlineSNet(PredictorMixin):
         S steps taken.
     grown_actions_ : list of dict
         ``{'action', 'at_triplet', 'init'}`` for each action added after the start.
+    prequential_rmse_ : float
+        Forgotten RMSE of predictions made before learning from each triplet (see the property).
     history_ : list of dict
         After each S step: ``n_seen``, ``buffer_rmse`` (weighted RMSE on the buffer),
-        ``time_s``; the last 1000 records.
+        ``prequential_rmse``, ``time_s``; the last 1000 records.
     """
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'forgetting',
@@ -336,6 +338,7 @@ class OnlineSNet(PredictorMixin):
         self.n_seen_ = 0
         self.n_s_steps_ = 0
         self._since_s = 0
+        self._preq_sum, self._preq_weight = 0.0, 0.0
         self.grown_actions_ = []
         self.history_ = []
 
@@ -437,6 +440,7 @@ class OnlineSNet(PredictorMixin):
             if self.new_actions == 'error':
                 self._raise_new_action(caller, acts, self.n_actions_)
             self._grow(acts, motion)
+        self._track_prequential(X, Y, acts)
         self._ingest(X, Y, acts, motion)
         if self._buf_len >= self.warmup:
             self._update_P_M()
@@ -487,6 +491,27 @@ class OnlineSNet(PredictorMixin):
                                         'init': label})
             _LOG.info('OnlineSNet: new action %d at triplet %d, MF row from %s', a,
                       self.n_seen_, label)
+
+    def _track_prequential(self, X, Y, acts):
+        """Score the model on triplets it has not learnt from yet (test-then-train)."""
+        codes = X @ self.S_.T
+        Pa = _solver.action_predictors(self.M_[acts], self.P_)
+        err = np.einsum('nrt,nt->nr', Pa, codes) @ self.S_ - Y
+        mse = np.mean(err * err, axis=1)
+        lam, n = float(self.forgetting), mse.shape[0]
+        decay = lam ** np.arange(n - 1, -1, -1, dtype=np.float64)   # as the loss forgets
+        self._preq_sum = lam ** n * self._preq_sum + float(decay @ mse)
+        self._preq_weight = lam ** n * self._preq_weight + float(decay.sum())
+
+    @property
+    def prequential_rmse_(self):
+        """RMSE of each triplet's prediction made before learning from it, forgotten like the
+        loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise signals a change
+        of environment; no test set is needed."""
+        check_is_fitted(self, 'S_', 'OnlineSNet.prequential_rmse_')
+        if self._preq_weight == 0:
+            return math.nan
+        return math.sqrt(self._preq_sum / self._preq_weight)
 
     def _ingest(self, X, Y, acts, motion=None):
         """Age the statistics, drop what leaves the buffer, add the new triplets (no update)."""
@@ -584,6 +609,7 @@ class OnlineSNet(PredictorMixin):
         self.history_.append({
             'n_seen': int(self.n_seen_),
             'buffer_rmse': float(math.sqrt(max(2.0 * loss, 0.0) / (wsum * self.n_pixels_))),
+            'prequential_rmse': self.prequential_rmse_,
             'time_s': time.perf_counter() - t0})
         del self.history_[:-_HISTORY_SIZE]
 
@@ -655,6 +681,7 @@ class OnlineSNet(PredictorMixin):
         meta = {'n_pixels': self.n_pixels_, 'n_actions': self.n_actions_,
                 'n_seen': self.n_seen_, 'n_s_steps': self.n_s_steps_,
                 'since_s': self._since_s, 'yy': self._yy,
+                'prequential': [self._preq_sum, self._preq_weight],
                 'grown_actions': self.grown_actions_, 'history': self.history_}
         save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=self.get_params(),
                         extra=meta)
@@ -713,6 +740,7 @@ class OnlineSNet(PredictorMixin):
         model.n_s_steps_ = int(info['n_s_steps'])
         model._since_s = int(info['since_s'])
         model._yy = float(info['yy'])
+        model._preq_sum, model._preq_weight = (float(v) for v in info['prequential'])
         model.grown_actions_ = list(info.get('grown_actions', []))
         model.history_ = list(info.get('history', []))
         return model

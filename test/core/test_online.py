@@ -236,3 +236,14 @@ def test_from_batch_starts_at_the_batch_model_and_keeps_it_through_warmup(stream
     assert preloaded.rmse(*args) < 1.05 * batch.rmse(*args)
     np.testing.assert_allclose(online.to_snet().predict(test_set.I0, test_set.actions),
                                online.predict(test_set.I0, test_set.actions), atol=1e-12)
+
+
+def test_prequential_error_is_scored_before_learning(stream):
+    model = OnlineSNet(**{**SMALL, 'warmup': 10**6}, forgetting=0.5, n_actions=81)
+    model.partial_fit(stream.I0[:1], stream.I1[:1], stream.actions[:1])
+    # P starts at 0, so the first prediction is all zeros
+    assert model.prequential_rmse_ == pytest.approx(float(np.sqrt(np.mean(stream.I1[0] ** 2))))
+    model.partial_fit(stream.I0[1:2], stream.I1[1:2], stream.actions[1:2])
+    mse = np.mean(stream.I1[:2] ** 2, axis=1)
+    expected = np.sqrt((0.5 * mse[0] + mse[1]) / 1.5)
+    assert model.prequential_rmse_ == pytest.approx(float(expected))
