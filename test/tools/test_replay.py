@@ -182,7 +182,7 @@ def test_shipped_sample_bags_replay_out_of_the_box(name, tmp_path, capsys):
     code, stdout, err = run([path, '--out', tmp_path / 'o', '--json', *FAST], capsys)
     assert code == 0, err
     report = json.loads(stdout)
-    assert report['n_triplets'] == 300 and report['n_actions'] == 88
+    assert report['n_triplets'] == 560 and report['n_actions'] == 117
 
 
 # -- bad input ---------------------------------------------------------------------------------
