@@ -29,7 +29,8 @@ Memory bound (float64)::
     buffer: 2 N_b Ns + 2 N_b          statistics: 2 Nm ns^2 + Nm
     parameters: ns Ns + Nm nm + nm ns^2
 
-For 15x15, 9 RFs, 9 MFs, 81 actions and ``N_b = 3000``: 10.8 MB of buffer and 0.1 MB of
+For 15x15, 9 RFs, 9 MFs, 81 actions and ``N_b = 3000`` (the default; with the default
+``lambda = 0.9995`` the oldest triplet kept has weight 0.22): 10.8 MB of buffer and 0.1 MB of
 statistics; nothing grows with the number of triplets seen (``history_`` keeps the last 1000
 records). The pixel-space alternative (``x x^T`` per action, 81 x 225^2) would be 33 MB per matrix
 at 15x15 but 10.9 GB at 64x64, so the buffer is what scales.
@@ -189,9 +190,12 @@ class OnlineSNet(PredictorMixin):
         ``max(actions) + 1`` if None.
     retina_shape : tuple of int, optional
         ``(height, width)``, kept for drawing maps.
-    forgetting : float, default=0.999
+    forgetting : float, default=0.9995
         ``lambda`` in (0, 1]: a triplet ``k`` triplets old has weight ``lambda^k``
-        (``1 / (1 - lambda)`` triplets of effective memory; 1 is a sliding window).
+        (``1 / (1 - lambda)`` triplets of effective memory; 1 is a sliding window). The default
+        keeps ~2000 triplets (~25 per action): after a switch from 'texture' to 'dstripes' it
+        came within 10% of an offline model in ~3000 triplets, where 0.999 (1000 triplets)
+        dropped faster at first but levelled off ~30% above it (too few triplets per action).
     buffer_size : int, default=3000
         ``N_b``, the most triplets kept; older ones are dropped.
     p_steps, m_steps : int, default=5
@@ -245,7 +249,7 @@ class OnlineSNet(PredictorMixin):
                     's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 'random_state')
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 forgetting=0.999, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
+                 forgetting=0.9995, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
                  s_steps=10, warmup=200, s_norm=None, m_norm=None, init='partition',
                  init_noise=0.01, new_actions='grow', random_state=0):
         self.n_sensors = n_sensors
