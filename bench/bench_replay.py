@@ -21,11 +21,11 @@ from pathlib import Path
 import sys
 import tempfile
 import time
-import tracemalloc
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_recordings import FPS, HEIGHT, raw_pass, WIDTH, write_bag  # noqa: E402
+from bench_recordings import (best_of, FPS, HEIGHT, raw_pass, traced_peak,  # noqa: E402
+                              WIDTH, write_bag)
 
 from snet_ros.tools.replay import build_parser, load_triplets  # noqa: E402
 
@@ -35,20 +35,6 @@ def replay_pass(path):
     start = time.perf_counter()
     triplets, _, _, info = load_triplets(opts)
     return time.perf_counter() - start, info['n_frames_read'], len(triplets)
-
-
-def best_of(repeats, func, *args):
-    runs = [func(*args) for _ in range(repeats)]
-    return min(runs, key=lambda run: run[0])
-
-
-def traced_peak(func, *args):
-    tracemalloc.start()
-    try:
-        func(*args)
-        return tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
 
 
 def main(args=None):

@@ -58,6 +58,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from scipy.interpolate import CubicSpline
 
+from snet_ros.io.recordings.ardrone import NAVDATA_MSG, NAVDATA_TYPE
 from snet_ros.sim import make_environment, sample_retina
 
 __all__ = ['ARDRONE_BAG', 'Flight', 'MCAP_BAG', 'NAVDATA_MSG', 'NAVDATA_TYPE', 'flight_plan',
@@ -90,44 +91,6 @@ TURN_S = 2.0
 TERRAIN_WEIGHT = 0.95
 TERRAIN_BAND_PX = (1024.0, 64.0)
 
-NAVDATA_TYPE = 'ardrone_autonomy/msg/Navdata'
-# ardrone_autonomy/msg/Navdata as the AR.Drone 2.0 driver publishes it (legacy navdata).
-NAVDATA_MSG = """
-std_msgs/Header header
-float32 batteryPercent
-uint32 state
-int32 magX
-int32 magY
-int32 magZ
-int32 pressure
-int32 temp
-float32 wind_speed
-float32 wind_angle
-float32 wind_comp_angle
-float32 rotX
-float32 rotY
-float32 rotZ
-int32 altd
-float32 vx
-float32 vy
-float32 vz
-float32 ax
-float32 ay
-float32 az
-uint8 motor1
-uint8 motor2
-uint8 motor3
-uint8 motor4
-uint32 tags_count
-uint32[] tags_type
-uint32[] tags_xc
-uint32[] tags_yc
-uint32[] tags_width
-uint32[] tags_height
-float32[] tags_orientation
-float32[] tags_distance
-float64 tm
-"""
 
 
 def _smooth_steps(t, knots, steps, width):

@@ -10,44 +10,7 @@ from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
-# ardrone_autonomy/msg/Navdata as the AR.Drone driver publishes it (legacy navdata layout)
-NAVDATA_MSG = """
-std_msgs/Header header
-float32 batteryPercent
-uint32 state
-int32 magX
-int32 magY
-int32 magZ
-int32 pressure
-int32 temp
-float32 wind_speed
-float32 wind_angle
-float32 wind_comp_angle
-float32 rotX
-float32 rotY
-float32 rotZ
-int32 altd
-float32 vx
-float32 vy
-float32 vz
-float32 ax
-float32 ay
-float32 az
-uint8 motor1
-uint8 motor2
-uint8 motor3
-uint8 motor4
-uint32 tags_count
-uint32[] tags_type
-uint32[] tags_xc
-uint32[] tags_yc
-uint32[] tags_width
-uint32[] tags_height
-float32[] tags_orientation
-float32[] tags_distance
-float64 tm
-"""
-NAVDATA = 'ardrone_autonomy/msg/Navdata'
+from snet_ros.io.recordings.ardrone import NAVDATA_MSG, NAVDATA_TYPE as NAVDATA
 
 
 def frame(k, height=6, width=8):
