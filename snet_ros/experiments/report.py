@@ -26,12 +26,13 @@ from ._common import FULL, Progress, package_version
 __all__ = ['QUICK_REPORT', 'FULL_REPORT', 'run_all', 'render_html', 'make_report',
            'report_figures']
 
-#: Sizes of ``report --quick`` (measured under 5 minutes on a shared 2-core machine).
-QUICK_REPORT = {'compare': {'runs': 2, 'n_per_action': 20, 'max_iter': 40,
-                            'tanh_max_iter': 150, 'env_size': 512},
-                'size': {'runs': 1, 'n_per_action': 15, 'max_iter': 30, 'env_size': 512},
-                'environment': {'runs': 1, 'n_per_action': 10, 'max_iter': 25, 'env_size': 512},
-                'drone': {'runs': 1, 'max_iter': 30}}
+#: Sizes of ``report --quick``: about 45 s of CPU, so under 5 minutes of wall time even on a
+#: 2-core machine shared with several other jobs.
+QUICK_REPORT = {'compare': {'runs': 2, 'n_per_action': 15, 'max_iter': 30,
+                            'tanh_max_iter': 100, 'env_size': 512},
+                'size': {'runs': 1, 'n_per_action': 10, 'max_iter': 20, 'env_size': 512},
+                'environment': {'runs': 1, 'n_per_action': 8, 'max_iter': 15, 'env_size': 256},
+                'drone': {'runs': 1, 'max_iter': 20}}
 FULL_REPORT = {'compare': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_action'],
                            'max_iter': FULL['max_iter']},
                'size': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_action'],
@@ -91,7 +92,7 @@ def _grid_axes(prot):
                 row_label=prot.axis_labels[1], col_label=prot.axis_labels[0])
 
 
-def _compare_figures(res):
+def _compare_figures(res, n_flow_maps=None):
     prot = get_protocol(res['settings']['protocol'])
     ex = res['example']
     shape = tuple(ex['retina_shape'])
@@ -125,7 +126,7 @@ def _compare_figures(res):
                 _png(figures.flow_map_figure(S, Pq, shape, threshold=0.25,
                                              action_name=first['label'], voronoi=True,
                                              action_vector=vec))))
-    for flow in ex['flows'][1:]:
+    for flow in ex['flows'][1:None if n_flow_maps is None else 1 + n_flow_maps]:
         vec = flow['params'] if prot.name == 'xy' else None
         out.append((f"Fig. 9 ({name}): flow map, action {flow['label']}",
                     _png(figures.flow_map_figure(S, np.asarray(flow['Pq']), shape,
@@ -217,11 +218,15 @@ def _drone_figures(res):
     return out
 
 
-def report_figures(results):
-    """All figures of the report as ``{section: [(caption, data_uri), ...]}``."""
+def report_figures(results, quick=False):
+    """All figures of the report as ``{section: [(caption, data_uri), ...]}``.
+
+    ``quick`` draws only 2 of the 5 extra flow maps (Fig. 9) per protocol.
+    """
     out = {}
     for prot in ('xy', 'rz'):
-        out[f'compare_{prot}'] = _compare_figures(results[f'compare_{prot}'])
+        out[f'compare_{prot}'] = _compare_figures(results[f'compare_{prot}'],
+                                                  n_flow_maps=2 if quick else None)
     out['size'] = _size_figures(results['size'])
     out['environment'] = _environment_figures(results['environment'])
     if 'skipped' not in results['drone']:
@@ -287,9 +292,9 @@ def _summary_html(key, res):
 
 def render_html(results, figs=None, meta=None):
     """The report page (a string) made from ``results`` (and its figures)."""
-    figs = report_figures(results) if figs is None else figs
     meta = meta or {}
     quick = meta.get('quick', False)
+    figs = report_figures(results, quick=quick) if figs is None else figs
     parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
              '<title>snet_ros experiments report</title>', f'<style>{_CSS}</style></head><body>',

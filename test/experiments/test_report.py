@@ -107,8 +107,9 @@ def test_report_compare_tables_match_the_json_numbers(tiny_report):
         for num, net in (('I', 'NNet'), ('II', 'nNNet')):
             rows = _rows(parsed[f'compare-{prot}-table{num}'])
             rmse = rows['Average RMSE']
-            assert rmse[1] == f"{models['SNet']['rmse_mean']:.4f} ± {models['SNet']['rmse_std']:.4f}"
-            assert rmse[2] == f"{models[net]['rmse_mean']:.4f} ± {models[net]['rmse_std']:.4f}"
+            snet, other = models['SNet'], models[net]
+            assert rmse[1] == f"{snet['rmse_mean']:.4f} ± {snet['rmse_std']:.4f}"
+            assert rmse[2] == f"{other['rmse_mean']:.4f} ± {other['rmse_std']:.4f}"
             ratio = models[net]['rmse_mean'] / models['SNet']['rmse_mean']
             assert float(rmse[3]) == pytest.approx(ratio, abs=0.006)
             assert float(rows['Parameters != 0'][1]) == pytest.approx(
