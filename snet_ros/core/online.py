@@ -218,6 +218,10 @@ class OnlineSNet(PredictorMixin):
     new_actions : {'grow', 'error'}, default='grow'
         What an action id ``>= n_actions_`` does: grow ``M`` (see the module docstring) or raise
         ``ValueError``.
+    s_block : {'S', 'joint'}, default='S'
+        What the periodic step optimises on the buffer: S alone
+        (:func:`snet_ros.core._solver.minimise_S`) or S, M and P together
+        (:func:`snet_ros.core._solver.minimise_joint`).
     random_state : None, int or numpy.random.Generator, default=0
         Only used for the starting point.
 
@@ -246,12 +250,13 @@ class OnlineSNet(PredictorMixin):
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'forgetting',
                     'buffer_size', 'p_steps', 'm_steps', 's_every', 's_steps', 'warmup',
-                    's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 'random_state')
+                    's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 's_block',
+                    'random_state')
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
                  forgetting=0.9995, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
                  s_steps=10, warmup=200, s_norm=None, m_norm=None, init='partition',
-                 init_noise=0.01, new_actions='grow', random_state=0):
+                 init_noise=0.01, new_actions='grow', s_block='S', random_state=0):
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -268,6 +273,7 @@ class OnlineSNet(PredictorMixin):
         self.init = init
         self.init_noise = init_noise
         self.new_actions = new_actions
+        self.s_block = s_block
         self.random_state = random_state
 
     # -- configuration ----------------------------------------------------------------------------
@@ -300,6 +306,9 @@ class OnlineSNet(PredictorMixin):
             raise ValueError(msg)
         if self.new_actions not in ('grow', 'error'):
             msg = f"{caller}: new_actions must be 'grow' or 'error', got {self.new_actions!r}"
+            raise ValueError(msg)
+        if self.s_block not in ('S', 'joint'):
+            msg = f"{caller}: s_block must be 'S' or 'joint', got {self.s_block!r}"
             raise ValueError(msg)
         if self.init not in ('partition', 'uniform'):
             msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
@@ -599,13 +608,16 @@ class OnlineSNet(PredictorMixin):
         root = np.sqrt(w)[:, None]
         # float32 image products as in SNet.fit (about twice as fast; reductions stay float64)
         data = _solver.prepare_data(X * root, Y * root, acts, self.n_actions_, dtype=np.float32)
-        state = _solver.SolverState(self.S_, self.M_, self.P_)
-        loss = _solver.minimise_S(state, _solver.action_predictors(self.M_, self.P_), data,
-                                  int(self.s_steps))
-        S, P = state.S, self.P_.copy()
-        _gauge_S(S, P, self._s_norm())
-        self.S_, self.P_ = S, P
-        self.code_xx_, self.code_xy_ = _solver.code_stats(S, data)
+        state = _solver.SolverState(self.S_.copy(), self.M_.copy(), self.P_.copy())
+        if self.s_block == 'joint':
+            loss = _solver.minimise_joint(state, data, int(self.s_steps))
+            _gauge_M(state.M, state.P, self._m_norm())
+        else:
+            loss = _solver.minimise_S(state, _solver.action_predictors(state.M, state.P), data,
+                                      int(self.s_steps))
+        _gauge_S(state.S, state.P, self._s_norm())
+        self.S_, self.M_, self.P_ = state.S, state.M, state.P
+        self.code_xx_, self.code_xy_ = _solver.code_stats(self.S_, data)
         self.action_weight_ = np.bincount(acts, weights=w, minlength=self.n_actions_)
         self._yy = data.yy
         self.n_s_steps_ += 1

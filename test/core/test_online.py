@@ -182,7 +182,7 @@ def test_bad_input_after_the_first_batch_names_the_pixel_count(stream):
 @pytest.mark.parametrize('params, match', [
     ({'forgetting': 0.0}, 'forgetting'), ({'forgetting': 1.5}, 'forgetting'),
     ({'buffer_size': 0}, 'buffer_size'), ({'new_actions': 'reuse'}, 'new_actions'),
-    ({'warmup': -1}, 'warmup'),
+    ({'warmup': -1}, 'warmup'), ({'s_block': 'P'}, 's_block'),
 ])
 def test_bad_parameters_raise_value_error_naming_them(stream, params, match):
     with pytest.raises(ValueError, match=match):
@@ -247,3 +247,12 @@ def test_prequential_error_is_scored_before_learning(stream):
     mse = np.mean(stream.I1[:2] ** 2, axis=1)
     expected = np.sqrt((0.5 * mse[0] + mse[1]) / 1.5)
     assert model.prequential_rmse_ == pytest.approx(float(expected))
+
+
+def test_joint_periodic_step_also_moves_m_and_p_and_keeps_the_gauge(stream, test_set):
+    model = OnlineSNet(**SMALL, n_actions=81, s_block='joint')
+    feed(model, stream, 0, 200, batch=10)
+    assert model.n_s_steps_ >= 10
+    assert np.linalg.norm(model.S_) == pytest.approx(np.sqrt(4))
+    assert np.linalg.norm(model.M_) == pytest.approx(np.sqrt(81))
+    assert model.rmse(test_set.I0, test_set.I1, test_set.actions) < 0.25
