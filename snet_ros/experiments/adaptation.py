@@ -236,6 +236,8 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         before = [r for t, r in curve if t < n_before] or [curve[0][1]]
         return {'curve': [[int(t), float(r)] for t, r in curve],
                 'recovery': recovery(after, ref_rmse[1], tolerance),
+                'recovery_at': {f'{tol:g}': recovery(after, ref_rmse[1], tol)
+                                for tol in sorted({tolerance, 0.25, 0.5})},
                 'rmse_before_switch': float(before[-1]),
                 'final_rmse': float(curve[-1][1]), 'learn_s': float(learn_s)}
 
@@ -352,6 +354,11 @@ def format_report(res, plateau=None):
                     f"{_fmt_t(r['recovery']['settled'], c['n_after']):>9}"
                     f"{r['rmse_before_switch']:>9.4f}{r['final_rmse']:>9.4f}"
                     f"{r['learn_s']:>9.1f}")
+    for name, label in (('online', 'online'), ('batch', 'periodic batch')):
+        rows.append(f'{label} within ' + ', '.join(
+            f"{float(tol):.0%}: first {_fmt_t(r['first'], c['n_after'])}, settled "
+            f"{_fmt_t(r['settled'], c['n_after'])}"
+            for tol, r in res[name]['recovery_at'].items()))
     u = res['online']['update_ms']
     p = c['online_params']
     rows.append(f"(first/settled: B triplets until within the target; online: forgetting "

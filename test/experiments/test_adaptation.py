@@ -43,6 +43,7 @@ def test_the_switch_makes_the_error_jump_for_both_learners(result):
 def test_both_learners_are_evaluated_on_the_same_schedule(result):
     times = [t for t, _ in result['online']['curve']]
     assert times == [t for t, _ in result['batch']['curve']] == list(range(0, 401, 50))
+    assert set(result['online']['recovery_at']) == {'0.1', '0.25', '0.5'}
     assert len(result['batch']['retrain_s']) == 2     # at 150 and 300 triplets
     assert result['online']['update_ms']['p50'] > 0
 
