@@ -16,6 +16,7 @@ import numpy as np
 
 from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor
 from snet_ros.core.metrics import rmse_per_pixel
+from snet_ros.core.splits import split_blocks
 
 from ._common import Progress, fit_snet, fit_timed, mean_sd, package_version, to_list
 
@@ -64,23 +65,8 @@ def load_triplets(recording, retina_shape=(15, 15), dt_s=0.5, n_bins=4, random_s
 
 
 def _split(n, seed):
-    try:
-        from snet_ros.tools._replay_split import split_blocks
-    except ImportError:  # pragma: no cover - the replay tool's helper is optional
-        split_blocks = None
-    if split_blocks is not None:
-        s = split_blocks(n, random_state=seed)
-        return s.train, s.val, s.test, s.note
-    k = max(3, min(10, n // 3))
-    rng = np.random.default_rng(seed)
-    labels = np.array(['train'] * k, dtype=object)
-    order = rng.permutation(k)
-    labels[order[:2]] = 'test'
-    labels[order[2:3]] = 'val'
-    blocks = np.array_split(np.arange(n), k)
-    sets = {key: np.concatenate([b for b, lab in zip(blocks, labels) if lab == key])
-            for key in ('train', 'val', 'test')}
-    return sets['train'], sets['val'], sets['test'], f'{k} contiguous blocks, seeded'
+    s = split_blocks(n, random_state=seed)
+    return s.train, s.val, s.test, s.note
 
 
 def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_iter=500,

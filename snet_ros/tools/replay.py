@@ -16,7 +16,7 @@ Pipeline
 2. :func:`snet_ros.io.triplet_builder.build_triplets` pairs frames ``--dt`` apart, resizes them
    to the retina, interpolates the poses at both frame times and quantises ``(dx, dy, dz,
    dyaw)`` with ``--bins`` 1-D k-means bins per axis (the collector's code, not a copy).
-3. :func:`snet_ros.tools._replay_split.split_blocks` splits the time-ordered triplets into
+3. :func:`snet_ros.core.splits.split_blocks` splits the time-ordered triplets into
    contiguous blocks for train / validation / test, purging the boundary triplets.
 4. SNet with each ``--sensors`` count (paper IV-G: 9 and 16) and the baselines (linear and
    tanh NNet, identity, patch mean) are fitted; SNet and the tanh net stop early on the
@@ -473,7 +473,7 @@ def replay(opts, progress=None):
         For bad input; nothing is written then.
     """
     from snet_ros import __version__
-    from snet_ros.tools._replay_split import split_blocks
+    from snet_ros.core.splits import split_blocks
 
     progress = progress or (lambda text: None)
     start = time.perf_counter()

@@ -322,9 +322,9 @@ def mf_layout(n_actions, grid_shape=(9, 9)):
     """Grid shape used by :func:`mf_map` for ``n_actions`` actions.
 
     With ``grid_shape=(rows, cols)`` action id ``a`` sits at cell ``(a // cols, a % cols)``
-    (row-major; for ActXY rows are ``dy`` and columns ``dx``, for ActRZ rows are rotations and
-    columns zooms, as in Fig. 7), and ``rows * cols`` must equal ``n_actions``. With
-    ``grid_shape=None`` (replay models, whose action ids have no geometry) the actions are laid
+    (row-major; for ActXY rows are ``dy`` and columns ``dx``, for ActRZ rows are zooms and
+    columns rotations, the transpose of Fig. 7), and ``rows * cols`` must equal ``n_actions``.
+    With ``grid_shape=None`` (replay models, whose action ids have no geometry) the actions are laid
     out in id order, row-major, in ``cols = ceil(sqrt(n))`` columns and ``ceil(n / cols)`` rows;
     surplus cells at the end are background.
 

@@ -13,7 +13,7 @@ from rosbags.typesys import get_typestore, Stores
 
 from snet_ros.sim import make_environment
 from snet_ros.tools import make_sample_bags as samples
-from snet_ros.tools._replay_split import split_blocks
+from snet_ros.core.splits import split_blocks
 from snet_ros.tools.replay import load_replay_model, main
 
 REPO = Path(__file__).resolve().parents[2]

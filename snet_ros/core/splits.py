@@ -1,10 +1,10 @@
-"""Train / validation / test split of a replayed recording: contiguous time blocks, purged."""
+"""Train / validation / test split of time-ordered triplets: contiguous time blocks, purged."""
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from snet_ros.core.validation import check_random_state
+from .validation import check_random_state
 
 __all__ = ['MIN_TRIPLETS_TO_SPLIT', 'Split', 'split_blocks']
 
