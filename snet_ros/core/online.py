@@ -409,6 +409,11 @@ class OnlineSNet(PredictorMixin):
     def partial_fit(self, I0, I1, actions, motion=None):
         """Update the model from one triplet or a mini-batch of consecutive triplets.
 
+        A mini-batch of ``n`` enters the buffer and the statistics exactly as ``n`` single calls
+        would (the newest has weight 1, the first ``lambda^(n-1)``), but gets one round of
+        ``p_steps`` and ``m_steps`` instead of ``n``. Before learning, each triplet is scored
+        by the current model (``prequential_rmse_``).
+
         Parameters
         ----------
         I0, I1 : array-like of shape (n, Ns) or (Ns,)
