@@ -2,7 +2,7 @@
 # Use: ros2 run snet_ros sim --ros-args --params-file config/sim.yaml
 sim:
   ros__parameters:
-    # built-in environment (texture, vstripes, dstripes, dots) or an image file path
+    # built-in environment (texture, vstripes, dstripes, dots) or an image file path; may change at run time
     environment: 'texture'
     # side of a built-in environment in pixels
     env_size: 512

@@ -587,6 +587,15 @@ class LearnerNode(Node):
 
     def on_reset(self, request, response):
         """``snet/reset``: forget the buffer, the model and the checkpoint."""
+        if self.mode == 'online':
+            with self.lock:
+                self._pending = []
+            # replies to updates already sent arrive before this one (one pipe, in order), so
+            # clearing the model after it leaves no stale online model behind
+            try:
+                self.worker.call('reset', timeout=30.0)
+            except WorkerError as err:
+                self.get_logger().error(f'cannot reset the online model: {err}')
         with self.lock:
             self._generation += 1
             self.buffer.clear()
@@ -595,11 +604,6 @@ class LearnerNode(Node):
             self._online_shape = None
             self.max_n_actions = 0
             self.counts['n_since_training'] = 0
-        if self.mode == 'online':
-            try:
-                self.worker.call('reset', timeout=30.0)
-            except WorkerError as err:
-                self.get_logger().error(f'cannot reset the online model: {err}')
         if self.model_path and os.path.exists(self.model_path):
             os.remove(self.model_path)
         response.success, response.message = True, 'buffer, model and checkpoint cleared'

@@ -11,7 +11,17 @@ Publishes (all names remappable)
   just before it.
 - ``sim/object`` (``geometry_msgs/PointStamped``, reliable, depth 50): ground truth of the
   external object per frame: ``point.z`` is 1 when it is visible in that frame, else 0;
-  ``point.x, point.y`` its top-left corner in camera pixels.
+  ``point.x, point.y`` its top-left corner in camera pixels. A debug topic for tests and the
+  demo; the learner never reads it.
+- ``sim/environment`` (``std_msgs/String``, JSON, reliable, transient local, depth 1):
+  ``{"environment": name, "since_ns": stamp of the first frame in it, "frame": index}``, at start
+  and after each change.
+
+The ``environment`` parameter can change at run time (``ros2 param set /sim environment
+dstripes`` or the ``set_parameters`` service; a name that is neither built in nor an existing
+image file is refused): the next frame is rendered over the new environment from the same
+camera pose, as if the drone had been carried to another place. This is the adaptation scenario
+of the online learner.
 
 Frame ``k`` has the stamp ``start + k * time_scale / camera_rate_hz`` seconds, published at
 ``camera_rate_hz`` of wall time: ``time_scale > 1`` runs the flight faster than real time
@@ -19,7 +29,9 @@ Frame ``k`` has the stamp ``start + k * time_scale / camera_rate_hz`` seconds, p
 flights, the external object) is documented in :mod:`snet_ros.nodes.sim_world`.
 """
 
+import json
 import math
+import os
 
 import numpy as np
 import rclpy
@@ -27,20 +39,29 @@ from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import CompressedImage, Image
+from std_msgs.msg import String
 
 from ._params import Param, declare, non_negative, one_of, positive
+from ..sim import ENVIRONMENT_NAMES, get_environment
 from .sim_world import FLIGHTS, CameraFlight
 
 __all__ = ['SimNode', 'PARAMS', 'main', 'float_to_image_fields']
 
 ENCODINGS = ('mono8', 'rgb8', 'bgr8', 'mono16', '32FC1')
 
+
+def _environment(value):
+    if value in ENVIRONMENT_NAMES or os.path.isfile(os.path.expanduser(value)):
+        return None
+    return f'must be one of {ENVIRONMENT_NAMES} or an image file, got {value!r}'
+
+
 PARAMS = (
     Param('environment', 'texture', 'built-in environment (texture, vstripes, dstripes, dots) '
-          'or an image file path'),
+          'or an image file path; may change at run time', _environment, static=False),
     Param('env_size', 512, 'side of a built-in environment in pixels', positive),
     Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
     Param('camera_width', 64, 'camera image width in pixels', positive),
@@ -119,6 +140,10 @@ class SimNode(Node):
                 CompressedImage, 'camera/image_raw/compressed', qos_profile_sensor_data)
         self.odom_pub = self.create_publisher(Odometry, 'odom', QoSProfile(depth=50))
         self.object_pub = self.create_publisher(PointStamped, 'sim/object', QoSProfile(depth=50))
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.env_pub = self.create_publisher(String, 'sim/environment', latched)
+        self.environment = p['environment']
+        self.n_switches = 0
         self.frame_count = 0
         self.start_ns = self.get_clock().now().nanoseconds
         self.period_ns = int(round(1e9 * p['time_scale'] / p['camera_rate_hz']))
@@ -133,8 +158,11 @@ class SimNode(Node):
         p = self.params
         k = self.frame_count
         self.frame_count += 1
+        stamp_ns = self.start_ns + k * self.period_ns
+        if k == 0 or self.get_parameter('environment').value != self.environment:
+            self._switch_environment(k, stamp_ns)
         img, st = self.flight.frame(k * self.period_ns * 1e-9)
-        stamp = Time(nanoseconds=self.start_ns + k * self.period_ns).to_msg()
+        stamp = Time(nanoseconds=stamp_ns).to_msg()
 
         odom = Odometry()
         odom.header.stamp = stamp
@@ -166,6 +194,23 @@ class SimNode(Node):
                 cmsg = CompressedImage(format='mono8; png compressed', data=png.tobytes())
                 cmsg.header = msg.header
                 self.compressed_pub.publish(cmsg)
+
+    def _switch_environment(self, k, stamp_ns):
+        name = self.get_parameter('environment').value
+        if name != self.environment:
+            try:
+                env = get_environment(os.path.expanduser(name), size=self.params['env_size'],
+                                      random_state=self.params['seed'] + 1 + self.n_switches)
+            except (ValueError, OSError) as err:
+                self.get_logger().error(f'cannot switch to environment {name!r}: {err}',
+                                        throttle_duration_sec=5.0)
+                return
+            self.flight.env = env
+            self.n_switches += 1
+            self.get_logger().info(f'environment {self.environment!r} -> {name!r} at frame {k}')
+            self.environment = name
+        self.env_pub.publish(String(data=json.dumps(
+            {'environment': name, 'since_ns': stamp_ns, 'frame': k})))
 
 
 def main(args=None):
