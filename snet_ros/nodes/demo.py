@@ -3,10 +3,14 @@
 For machines without ``ros2 launch``. Each node runs as ``python -m snet_ros.nodes.<node>`` in
 its own process, over DDS on this host only (``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``), in a
 fresh random ``ROS_DOMAIN_ID`` unless one is set. The demo subscribes to the learner's outputs
-and prints, every few seconds, the triplets received, the trainings done and the last
-training's RMSE against the identity and patch-mean predictors, plus the mean exafference
-score. After ``--duration`` seconds (or Ctrl-C) it stops the nodes with SIGINT (the learner
-saves its model) and waits for them.
+and prints, every few seconds, the triplets received, the trainings done (batch) or the online
+updates (``--mode online``) and the model's RMSE against the identity and patch-mean
+predictors. With ``--object`` it also prints the mean exafference score of the last
+:data:`RECENT` scored frames, split by whether the sim's external object was in the frame (the
+sim's ground truth on ``sim/object``, which only the demo reads): about 1 without it, clearly
+higher with it once the model is trained. After ``--duration`` seconds (or Ctrl-C) it stops the
+nodes with SIGINT (the learner saves its model), waits for them, and prints where the model is
+and the ``snet-inspect`` command that draws its maps.
 """
 
 import argparse
@@ -19,7 +23,11 @@ import sys
 import tempfile
 import time
 
-__all__ = ['main']
+__all__ = ['main', 'RECENT']
+
+#: Scored frames the exafference figures of a progress line are taken over.
+RECENT = 100
+DT_NS = 500_000_000
 
 
 def _parse(argv):
@@ -34,6 +42,8 @@ def _parse(argv):
                         help='learner checkpoint (default: a temporary folder)')
     parser.add_argument('--object', action='store_true',
                         help='switch on the external moving object after 150 s of flight')
+    parser.add_argument('--mode', choices=('batch', 'online'), default='batch',
+                        help='learner mode: batch retraining or online updates')
     parser.add_argument('--print-every', type=float, default=3.0)
     return parser.parse_args(remove_ros_args(argv)[1:])
 
@@ -50,11 +60,16 @@ def _start_nodes(args, workdir):
     sim = {'flight': args.flight, 'camera_width': 32, 'camera_height': 32,
            'camera_rate_hz': 20.0, 'time_scale': args.time_scale, 'max_step_px': 6.0,
            'n_levels': 3, 'env_size': 256, 'object_enabled': args.object,
-           'object_start_s': 150.0, 'object_size_px': 12, 'object_speed_px_s': 20.0}
+           'object_start_s': 150.0, 'object_size_px': 12, 'object_speed_px_s': 20.0,
+           # the object in about a third of the triplets: the self-caused level the score is
+           # divided by is then learnt mostly from frames without it
+           'object_on_s': 2.0, 'object_off_s': 6.0}
     collector = {'retina_height': 9, 'retina_width': 9, 'warmup': 50,
                  'quantiser_path': os.path.join(workdir, 'quantiser.npz')}
     learner = {'model_path': args.model_path or os.path.join(workdir, 'model.npz'),
-               'train_every': 250, 'min_triplets': 250, 'n_sensors': 6, 'n_motors': 6}
+               'train_every': 250, 'min_triplets': 250, 'n_sensors': 6, 'n_motors': 6,
+               'mode': args.mode, 'online_warmup': 100, 'online_s_every': 25,
+               'buffer_size': 2000, 'forgetting': 0.998, 'exafference_threshold': 2.0}
     procs = {}
     for name, params in (('sim', sim), ('collector', collector), ('learner', learner)):
         log = open(os.path.join(workdir, f'{name}.log'), 'w')
@@ -94,13 +109,16 @@ def main(args=None):
 
     rclpy.init()
     node = rclpy.create_node('snet_demo')
-    state = {'status': {}, 'collector': {}, 'scores': []}
+    state = {'status': {}, 'collector': {}, 'scores': [], 'object': {}}
     node.create_subscription(String, 'snet/status',
                              lambda m: state.update(status=json.loads(m.data)), 10)
     node.create_subscription(String, 'snet/collector_status',
                              lambda m: state.update(collector=json.loads(m.data)), 10)
     node.create_subscription(PointStamped, 'snet/exafference',
-                             lambda m: state['scores'].append(m.point.x), 100)
+                             lambda m: state['scores'].append((_stamp_ns(m), m.point.x)), 100)
+    node.create_subscription(PointStamped, 'sim/object',
+                             lambda m: state['object'].__setitem__(_stamp_ns(m),
+                                                                   m.point.z > 0.5), 100)
     ok = True
     start = last = time.monotonic()
     try:
@@ -120,23 +138,78 @@ def main(args=None):
         node.destroy_node()
         rclpy.try_shutdown()
         _stop(procs)
-    print(f'snet-demo: stopped; model in {model_path}')
+    _print_model(model_path, workdir)
     return 0 if ok else 1
+
+
+def _stamp_ns(msg):
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def _print_model(model_path, workdir):
+    if not os.path.exists(model_path):
+        print(f'snet-demo: stopped; no model was saved (see the logs in {workdir})')
+        return
+    from ..core.errors import ModelFileError
+    from ..core.model import SNet
+    from ..core.online import OnlineSNet
+
+    inspect_path = model_path
+    try:
+        SNet.load(model_path)
+    except ModelFileError:
+        # an online checkpoint: snet-inspect reads SNet files, so write its SNet beside it
+        try:
+            inspect_path = os.path.splitext(model_path)[0] + '_snet.npz'
+            OnlineSNet.load(model_path).to_snet().save(inspect_path)
+        except ModelFileError as err:
+            print(f'snet-demo: stopped; cannot read the model {model_path}: {err}')
+            return
+    print(f'snet-demo: stopped; model in {model_path}')
+    print(f'  draw its receptive and movement fields: snet-inspect {inspect_path} --out '
+          f'{os.path.join(workdir, "maps")}')
 
 
 def _print_progress(elapsed, state):
     s, c = state['status'], state['collector']
     line = (f'[{elapsed:5.1f} s] collector: {c.get("n_triplets", 0)} triplets, '
-            f'{c.get("n_actions", 0)} actions | learner: {s.get("n_received", 0)} received, '
-            f'{s.get("n_trainings", 0)} trainings' + (' (training)' if s.get('training') else ''))
-    t = s.get('last_training')
-    if t:
-        line += (f' | RMSE {t["rmse"]:.4f} vs identity {t["identity_rmse"]:.4f}, '
-                 f'patch mean {t["patch_mean_rmse"]:.4f}')
-    scores = state['scores'][-40:]
-    if scores:
-        line += f' | exafference {sum(scores) / len(scores):.2f}'
+            f'{c.get("n_actions", 0)} actions | learner: {s.get("n_received", 0)} received, ')
+    if s.get('mode') == 'online':
+        online = s.get('online', {})
+        line += f'{s.get("n_updated", 0)} learnt online'
+        if online.get('prequential_rmse') is not None:
+            line += f' | RMSE {online["prequential_rmse"]:.4f} (before learning each triplet)'
+        elif not online.get('ready'):
+            line += ' (warming up)'
+    else:
+        line += (f'{s.get("n_trainings", 0)} trainings'
+                 + (' (training)' if s.get('training') else ''))
+        t = s.get('last_training')
+        if t:
+            line += (f' | RMSE {t["rmse"]:.4f} vs identity {t["identity_rmse"]:.4f}, '
+                     f'patch mean {t["patch_mean_rmse"]:.4f}')
+    line += _exafference_summary(state)
     print(line, flush=True)
+
+
+def _exafference_summary(state):
+    """`` | exafference: object in view 4.2 (n=31), not 1.0 (n=69)`` over recent frames."""
+    scores = state['scores'] = state['scores'][-RECENT:]     # bounded over a long run
+    if not scores:
+        return ''
+    obj = state['object']
+    for t in [t for t in obj if t < scores[0][0] - DT_NS]:
+        del obj[t]
+    if not any(obj.values()):
+        return f' | exafference {sum(v for _, v in scores) / len(scores):.2f} (no object yet)'
+    # a triplet (stamped at i1) shows the object when either of its frames does
+    seen = [obj.get(t, False) or obj.get(t - DT_NS, False) for t, _ in scores]
+    parts = []
+    for label, flag in (('object in view', True), ('not', False)):
+        vals = [v for (_, v), s in zip(scores, seen) if s is flag]
+        parts.append(f'{label} {sum(vals) / len(vals):.2f} (n={len(vals)})' if vals
+                     else f'{label} - (n=0)')
+    return ' | exafference: ' + ', '.join(parts)
 
 
 if __name__ == '__main__':

@@ -46,3 +46,17 @@ def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id,
     lines = [line for line in proc.stdout.splitlines() if 'collector:' in line]
     assert lines and 'learner:' in lines[-1]
     assert ' 0 triplets' not in lines[-1]
+    assert 'snet-inspect' in proc.stdout or 'no model was saved' in proc.stdout
+
+
+def test_demo_progress_splits_exafference_by_the_sims_object():
+    from snet_ros.nodes.demo import DT_NS, _exafference_summary
+
+    stamps = [k * DT_NS for k in range(1, 11)]
+    state = {'scores': [(t, 5.0 if k in (4, 5, 6) else 1.0) for k, t in enumerate(stamps)],
+             'object': {t: k in (4, 5) for k, t in enumerate(stamps)}}
+    # frame 6 (stamped at its i1) still has the object in its i0
+    assert _exafference_summary(state) == (' | exafference: object in view 5.00 (n=3), '
+                                           'not 1.00 (n=7)')
+    state = {'scores': [(t, 1.0) for t in stamps], 'object': {}}
+    assert _exafference_summary(state) == ' | exafference 1.00 (no object yet)'
