@@ -70,6 +70,28 @@ def _fit_snet(I0, I1, actions, validation=None, **params):
     return model
 
 
+def _warm_fit(model, train, val, solver, max_iter):
+    """The batch solver run from ``model``'s parameters (not from scratch) on ``train``.
+
+    ``SNet.fit`` always starts from scratch; this is the same solver, settings and early
+    stopping, started where the online learner starts after the switch.
+    """
+    from snet_ros.core import _solver
+    warm = SNet(model.n_sensors, model.n_motors, n_actions=model.n_actions_,
+                retina_shape=model.retina_shape, max_iter=max_iter, solver=solver,
+                random_state=model.random_state)
+    state = _solver.SolverState(model.S_.copy(), model.M_.copy(), model.P_.copy())
+    data = _solver.prepare_data(train.I0, train.I1, train.actions, model.n_actions_,
+                                dtype=np.float32)
+    val_data = _solver.prepare_data(val.I0, val.I1, val.actions, model.n_actions_)
+    (S, M, P, _), n_iter, _ = _solver.run(state, data, warm._settings(model.n_actions_),
+                                          val_data)
+    warm.S_, warm.M_, warm.P_ = S, M, P
+    warm.n_pixels_, warm.n_actions_ = model.n_pixels_, model.n_actions_
+    warm.n_iter_ = n_iter
+    return warm
+
+
 def _take(triplets, n):
     return triplets.I0[:n], triplets.I1[:n], triplets.actions[:n]
 
@@ -111,7 +133,7 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    n_offline_per_action=37, offline_max_iter=400, n_test_per_action=5,
                    retrain_every=500, retrain_window=3000, retrain_max_iter=60,
                    retrain_solver='fast', offline_solvers=('fast', 'alternating'),
-                   online_params=None, tolerance=0.10, seed=0, progress=None):
+                   warm_max_iter=150, online_params=None, tolerance=0.10, seed=0, progress=None):
     """Stream A then B to an online and a periodically retrained SNet; see the module docstring.
 
     Parameters
@@ -134,6 +156,10 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         The offline models of A and B are fitted with each of these ``SNet`` solvers and the one
         with the lowest test RMSE is kept: the target is the best offline model we can fit, not
         a solver's bad day.
+    warm_max_iter : int or None, default=150
+        Also fit B's training set with each of those solvers started from A's model, not from
+        scratch (the basin both learners start in after the switch), with this iteration cap;
+        None skips it.
     online_params : dict, optional
         Extra :class:`OnlineSNet` arguments (``buffer_size`` defaults to ``retrain_window``).
     progress : callable, optional
@@ -182,6 +208,15 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
     model_a = fitted[0]
     jump = model_a.rmse(tests[1].I0, tests[1].I1, tests[1].actions)
     say(f'model A on B before adapting: {jump:.4f}')
+    warm_runs = []
+    for solver in (offline_solvers if warm_max_iter else ()):
+        t0 = time.perf_counter()
+        warm = _warm_fit(model_a, *offline[1], solver, warm_max_iter)
+        err = warm.rmse(tests[1].I0, tests[1].I1, tests[1].actions)
+        warm_runs.append({'solver': solver, 'test_rmse': float(err), 'n_iter': int(warm.n_iter_),
+                          'fit_s': time.perf_counter() - t0})
+        say(f'batch solver {solver!r} on B started from A\'s model: {err:.4f} '
+            f'({warm.n_iter_} iterations)')
 
     X = np.concatenate([_take(streams[0], n_before)[0], _take(streams[1], n_after)[0]])
     Y = np.concatenate([_take(streams[0], n_before)[1], _take(streams[1], n_after)[1]])
@@ -255,6 +290,7 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    'tolerance': tolerance, 'seed': seed},
         'reference': {'offline_a_rmse': float(ref_rmse[0]), 'offline_b_rmse': float(ref_rmse[1]),
                       'offline_fit_s': [float(v) for v in fit_s], 'offline_runs': offline_runs,
+                      'warm_runs': warm_runs,
                       'model_a_on_b_rmse': float(jump)},
         'online': {**summary(curve_on, online_s),
                    'update_ms': {'p50': float(np.percentile(ms, 50)),
@@ -345,9 +381,14 @@ def format_report(res, plateau=None):
             'offline fits (the best per environment is kept): ' + '; '.join(
                 f"{r['env']} {r['solver']} {r['test_rmse']:.4f} ({r['n_iter']} it, "
                 f"{r['fit_s']:.0f} s)" for r in ref['offline_runs']),
-            f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
-            f"{'learn s':>9}",
             ]
+    if ref['warm_runs']:
+        rows.append("the batch solver on B's training set started from A's model (where both "
+                    'learners start): ' + '; '.join(
+                        f"{r['solver']} {r['test_rmse']:.4f} ({r['n_iter']} it)"
+                        for r in ref['warm_runs']))
+    rows.append(f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
+                f"{'learn s':>9}")
     for name, label in (('online', 'online'), ('batch', 'periodic batch')):
         r = res[name]
         rows.append(f"{label:<16}{_fmt_t(r['recovery']['first'], c['n_after']):>8}"

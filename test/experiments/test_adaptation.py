@@ -10,7 +10,7 @@ from snet_ros.experiments.adaptation import recovery, run_adaptation, run_platea
 TINY = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4, 'n_before': 100,
         'n_after': 300, 'eval_every': 50, 'n_offline_per_action': 3, 'offline_max_iter': 4,
         'n_test_per_action': 2, 'retrain_every': 150, 'retrain_window': 300,
-        'retrain_max_iter': 2, 'offline_solvers': ('fast',),
+        'retrain_max_iter': 2, 'offline_solvers': ('fast',), 'warm_max_iter': 3,
         'online_params': {'forgetting': 0.99, 'warmup': 50, 's_every': 10, 's_steps': 3}}
 TINY_PLATEAU = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4,
                 'n_per_action': 3, 'passes': 2, 'batch_max_iter': 4, 'batch_size': 27,
@@ -67,6 +67,7 @@ def test_the_reference_is_the_best_of_the_offline_solvers():
     assert [(r['env'], r['solver']) for r in runs] == [
         ('A', 'fast'), ('A', 'alternating'), ('B', 'fast'), ('B', 'alternating')]
     assert res['reference']['offline_b_rmse'] == min(r['test_rmse'] for r in runs[2:])
+    assert [r['solver'] for r in res['reference']['warm_runs']] == ['fast', 'alternating']
 
 
 def test_plateau_check_reports_the_gap_per_pass():
