@@ -220,7 +220,9 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
     listener.wait_for(lambda: len(listener.got('snet/prediction')) == n, 10, 'predictions')
     status = json_status(listener.got('snet/status'))
     assert status['mode'] == 'online' and status['online']['ready']
-    assert status['n_trainings'] == 0 and status['n_scored'] > n - 60
+    # Frames are scored once the first online model is ready: after the 30-triplet warm-up plus
+    # the worker's first fit, which on a loaded 2-core machine lets ~100 of 360 triplets pass.
+    assert status['n_trainings'] == 0 and status['n_scored'] >= n // 2
     # Each prediction was made before the model learnt its triplet (test-then-train).
     preds = _predictions(listener)
     last = range(n - 100, n)
