@@ -151,22 +151,14 @@ def _print_model(model_path, workdir):
         print(f'snet-demo: stopped; no model was saved (see the logs in {workdir})')
         return
     from ..core.errors import ModelFileError
-    from ..core.model import SNet
-    from ..core.online import OnlineSNet
-
-    inspect_path = model_path
+    from ..tools.inspect_model import load_any_model
     try:
-        SNet.load(model_path)
-    except ModelFileError:
-        # an online checkpoint: snet-inspect reads SNet files, so write its SNet beside it
-        try:
-            inspect_path = os.path.splitext(model_path)[0] + '_snet.npz'
-            OnlineSNet.load(model_path).to_snet().save(inspect_path)
-        except ModelFileError as err:
-            print(f'snet-demo: stopped; cannot read the model {model_path}: {err}')
-            return
+        load_any_model(model_path)
+    except ModelFileError as err:
+        print(f'snet-demo: stopped; cannot read the model {model_path}: {err}')
+        return
     print(f'snet-demo: stopped; model in {model_path}')
-    print(f'  draw its receptive and movement fields: snet-inspect {inspect_path} --out '
+    print(f'  draw its receptive and movement fields: snet-inspect {model_path} --out '
           f'{os.path.join(workdir, "maps")}')
 
 

@@ -38,17 +38,35 @@ def _action_label(q, protocol, grid_shape):
     return str(q)
 
 
+def load_any_model(path):
+    """Read a batch ``SNet`` file or an ``OnlineSNet`` checkpoint; return ``(SNet, user)``.
+
+    ``user`` is the extra metadata a batch file carries (an online checkpoint has none). The
+    learner node writes either kind to its ``model_path``, depending on its mode.
+    """
+    from snet_ros.core.errors import ModelFileError
+    from snet_ros.core.model import SNet
+    from snet_ros.core.online import OnlineSNet
+    try:
+        model, _, user = SNet.load(path, with_extras=True)
+        return model, user
+    except ModelFileError as batch_err:
+        try:
+            return OnlineSNet.load(path).to_snet(), {}
+        except ModelFileError:
+            raise batch_err from None
+
+
 def inspect_model(path, out_dir, actions=None, threshold=0.25):
     """Draw the maps of the model at ``path`` into ``out_dir``; return the written paths.
 
     Raises
     ------
     snet_ros.core.errors.ModelFileError
-        If the file is not a readable SNet model.
+        If the file is neither a readable SNet model nor an OnlineSNet checkpoint.
     """
-    from snet_ros.core.model import SNet
     from snet_ros.viz import figures, maps
-    model, _, user = SNet.load(path, with_extras=True)
+    model, user = load_any_model(path)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     shape = model.retina_shape_

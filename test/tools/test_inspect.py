@@ -58,3 +58,12 @@ def test_inspect_refuses_a_missing_file_and_out_of_range_actions(tmp_path, capsy
 def test_pick_actions_uses_grid_corners_or_spread_ids():
     assert inspect_model.pick_actions(81, (9, 9))[0] == 80
     assert inspect_model.pick_actions(7) == [0, 2, 4, 6]
+
+
+def test_inspect_reads_an_online_learner_checkpoint_too(tmp_path):
+    from snet_ros.core.online import OnlineSNet
+    online = OnlineSNet.from_batch(_fitted(9))
+    path = tmp_path / 'online.npz'
+    online.save(path)
+    assert inspect_model.main([str(path), '--out', str(tmp_path / 'out')]) == 0
+    assert 'rf_map.png' in _check_pngs(list((tmp_path / 'out').iterdir()))
