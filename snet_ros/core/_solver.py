@@ -157,6 +157,12 @@ class SolverSettings:
     m_norm: float = 9.0
     plain: bool = False
     alternating: bool = False   # the previous fast scheme: exact P, M solves + L-BFGS-B on S
+    # The joint solver's first iterations run alternating blocks instead (with start_s_steps
+    # L-BFGS iterations on S): from the random start the joint quasi-Newton steps commit to a
+    # poor basin on structured scenes (dstripes ExpXY: 0.071 against 0.048), the block steps
+    # do not, and once the fields have formed the joint steps converge ~2x faster.
+    alternating_start: int = 0
+    start_s_steps: int = 10
 
 
 @dataclass
@@ -246,9 +252,13 @@ def code_stats(S, data):
 
 
 def loss_from_stats(G, Pa, A, B, yy):
-    """The objective from the code statistics (no image is touched)."""
-    quad = np.einsum('art,art->', G @ Pa @ A, Pa)
-    lin = np.einsum('art,atr->', Pa, B)
+    """The objective from the code statistics (no image is touched).
+
+    Written with matrix products only (no einsum): the online learner calls it several times
+    per triplet, where einsum's overhead would dominate.
+    """
+    quad = float(np.vdot(G @ Pa @ A, Pa))
+    lin = float(np.vdot(Pa, B.transpose(0, 2, 1)))
     return 0.5 * (quad - 2.0 * lin + yy)
 
 
@@ -260,7 +270,7 @@ def _grad_action_predictors(G, Pa, A, B):
 def grad_P(P, M, G, A, B):
     """dL/dP_j = sum_a M[a, j] dL/dP^a, shape (nm, ns, ns)."""
     dPa = _grad_action_predictors(G, action_predictors(M, P), A, B)
-    return np.einsum('aj,art->jrt', M, dPa, optimize=True)
+    return (M.T @ dPa.reshape(M.shape[0], -1)).reshape(P.shape)
 
 
 def grad_M(M, P, G, A, B):
@@ -411,7 +421,8 @@ def solve_P(P, M, G, A, B, yy, n_steps, plain=False):
 def solve_M(M, P, G, A, B, n_steps, plain=False):
     """Minimise over ``M >= 0`` with P, S fixed; rows decouple, each with its exact step."""
     H = _hessians_M(P, G, A)
-    g = np.einsum('jrt,atr->aj', P, B, optimize=True)    # tr(P_j B_a)
+    flatP = P.reshape(P.shape[0], -1)
+    g = B.transpose(0, 2, 1).reshape(B.shape[0], -1) @ flatP.T    # tr(P_j B_a)
     lip = np.linalg.eigvalsh(H)[:, -1]
     active = lip > 1e-12 * max(1.0, float(lip.max(initial=0.0)))
     if not np.any(active):
@@ -419,10 +430,10 @@ def solve_M(M, P, G, A, B, n_steps, plain=False):
     Ha, ga, step = H[active], g[active], 1.0 / lip[active][:, None]
 
     def grad(Mr):
-        return np.einsum('ajk,ak->aj', Ha, Mr) - ga
+        return (Ha @ Mr[:, :, None])[:, :, 0] - ga
 
     def loss(Mr):
-        return float(0.5 * np.einsum('aj,ajk,ak->', Mr, Ha, Mr) - np.sum(ga * Mr))
+        return float(0.5 * np.vdot(Mr, (Ha @ Mr[:, :, None])[:, :, 0]) - np.vdot(ga, Mr))
 
     M = M.copy()
     M[active] = _fista(M[active], grad, loss, step, n_steps, plain)
@@ -577,18 +588,28 @@ def minimise_joint(state, data, n_steps, maxcor=30):
     return float(res.fun)
 
 
-def _normalise_M(state, m_norm):
-    c = np.linalg.norm(state.M) / m_norm
+def gauge_M(M, P, m_norm):
+    """Rescale ``M`` to Frobenius norm ``m_norm`` in place; ``P`` compensates (same predictions)."""
+    c = np.linalg.norm(M) / m_norm
     if c > 0:
-        state.M /= c
-        state.P *= c
+        M /= c
+        P *= c
+
+
+def gauge_S(S, P, s_norm):
+    """Rescale ``S`` to Frobenius norm ``s_norm`` in place; ``P`` compensates (same predictions)."""
+    c = np.linalg.norm(S) / s_norm
+    if c > 0:
+        S /= c
+        P *= c * c
+
+
+def _normalise_M(state, m_norm):
+    gauge_M(state.M, state.P, m_norm)
 
 
 def _normalise_S(state, s_norm):
-    c = np.linalg.norm(state.S) / s_norm
-    if c > 0:
-        state.S /= c
-        state.P *= c * c
+    gauge_S(state.S, state.P, s_norm)
 
 
 def validation_rmse(S, Pa, data):
@@ -627,11 +648,12 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
             _normalise_S(state, settings.s_norm)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T
-        elif settings.alternating:
+        elif settings.alternating or it <= settings.alternating_start:
             state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps)
             state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps)
             _normalise_M(state, settings.m_norm)
-            loss = minimise_S(state, action_predictors(state.M, state.P), data, settings.s_steps)
+            s_steps = settings.s_steps if settings.alternating else settings.start_s_steps
+            loss = minimise_S(state, action_predictors(state.M, state.P), data, s_steps)
             _normalise_S(state, settings.s_norm)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T

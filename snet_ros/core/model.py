@@ -73,6 +73,11 @@ class SNet(PredictorMixin):
         about half the image products to reach the same plateau (bench/bench_solver.py).
         ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and
         iteration (the reference the benchmark compares against).
+    alternating_start : int, default=10
+        With ``solver='fast'``, the first iterations run the alternating blocks: from the random
+        start the joint steps can commit to a poor local minimum on structured scenes (vertical
+        stripes, ExpXY: test RMSE 0.071 against 0.048), while the blocks let the fields form
+        first.
     random_state : None, int or numpy.random.Generator, default=0
     time_budget_s : float, optional
         Stop after this much wall time (the stopping is reported in ``stopped_``).
@@ -99,7 +104,7 @@ class SNet(PredictorMixin):
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
                  max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
-                 random_state=0, time_budget_s=None):
+                 alternating_start=10, random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -115,6 +120,7 @@ class SNet(PredictorMixin):
         self.init = init
         self.init_noise = init_noise
         self.solver = solver
+        self.alternating_start = alternating_start
         self.random_state = random_state
         self.time_budget_s = time_budget_s
 
@@ -122,7 +128,8 @@ class SNet(PredictorMixin):
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
                     'tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
-                    'init_noise', 'solver', 'random_state', 'time_budget_s')
+                    'init_noise', 'solver', 'alternating_start', 'random_state',
+                    'time_budget_s')
 
     def get_params(self):
         """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
@@ -153,6 +160,10 @@ class SNet(PredictorMixin):
         if self.init not in ('partition', 'uniform'):
             msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
             raise ValueError(msg)
+        if not isinstance(self.alternating_start, (int, np.integer)) or self.alternating_start < 0:
+            msg = (f'{caller}: alternating_start must be a nonnegative integer, '
+                   f'got {self.alternating_start!r}')
+            raise ValueError(msg)
         if not self.tol >= 0:
             msg = f'{caller}: tol must be >= 0, got {self.tol!r}'
             raise ValueError(msg)
@@ -165,7 +176,9 @@ class SNet(PredictorMixin):
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
             s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
-            alternating=self.solver == 'alternating')
+            alternating=self.solver == 'alternating',
+            alternating_start=int(self.alternating_start) if self.solver == 'fast' else 0,
+            start_s_steps=_S_STEPS['alternating'])
 
     # -- fitting ----------------------------------------------------------------------------------
 

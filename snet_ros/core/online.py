@@ -67,102 +67,6 @@ _VERSION = 1
 _HISTORY_SIZE = 1000
 
 
-def _gauge_M(M, P, m_norm):
-    """Rescale ``M`` to Frobenius norm ``m_norm``; ``P`` compensates (predictions unchanged)."""
-    c = np.linalg.norm(M) / m_norm
-    if c > 0:
-        M /= c
-        P *= c
-
-
-def _gauge_S(S, P, s_norm):
-    """Rescale ``S`` to Frobenius norm ``s_norm``; ``P`` compensates (predictions unchanged)."""
-    c = np.linalg.norm(S) / s_norm
-    if c > 0:
-        S /= c
-        P *= c * c
-
-
-def _fista(x, grad, loss, step, n_steps):
-    """Projected FISTA on ``x >= 0`` with function-value restart (as the batch solver's)."""
-    x = np.maximum(x, 0.0)
-    y, t, f_x = x, 1.0, loss(x)
-    for _ in range(n_steps):
-        x_new = np.maximum(y - step * grad(y), 0.0)
-        f_new = loss(x_new)
-        if f_new > f_x:          # restart: drop the momentum, take a plain step from x
-            x_new = np.maximum(x - step * grad(x), 0.0)
-            f_new = loss(x_new)
-            t, y = 1.0, x_new
-        else:
-            t_new = 0.5 * (1.0 + math.sqrt(1.0 + 4.0 * t * t))
-            y = x_new + ((t - 1.0) / t_new) * (x_new - x)
-            t = t_new
-        x, f_x = x_new, f_new
-    return x
-
-
-def step_P(P, M, G, A, B, n_steps):
-    """``n_steps`` FISTA steps on ``P >= 0`` of the code-statistics loss, M and S fixed.
-
-    The same block and step rule as :func:`snet_ros.core._solver.solve_P` (exact Lipschitz
-    constant ``lambda_max(K) lambda_max(G)``, ``K = sum_a m_a m_a^T (x) A_a``), written with
-    matrix products only: it runs once per triplet, where einsum's path search would dominate.
-    """
-    nm, ns = P.shape[0], P.shape[1]
-    na = M.shape[0]
-    MM = (M[:, :, None] * M[:, None, :]).reshape(na, nm * nm)
-    K = (MM.T @ A.reshape(na, ns * ns)).reshape(nm, nm, ns, ns)
-    K = K.transpose(0, 2, 1, 3).reshape(nm * ns, nm * ns)
-    lip = float(np.linalg.eigvalsh(K)[-1]) * float(np.linalg.eigvalsh(G)[-1])
-    if not lip > 0:
-        return P
-    Bt = B.transpose(0, 2, 1)
-
-    def predictors(Pm):
-        return (M @ Pm.reshape(nm, ns * ns)).reshape(na, ns, ns)
-
-    def grad(Pm):
-        dPa = G @ predictors(Pm) @ A - Bt
-        return (M.T @ dPa.reshape(na, ns * ns)).reshape(nm, ns, ns)
-
-    def loss(Pm):
-        Pa = predictors(Pm)
-        return 0.5 * float(np.vdot(G @ Pa @ A, Pa)) - float(np.vdot(Pa, Bt))
-
-    return _fista(P, grad, loss, 1.0 / lip, n_steps)
-
-
-def step_M(M, P, G, A, B, n_steps):
-    """``n_steps`` FISTA steps on ``M >= 0``, P and S fixed; rows decouple with exact steps.
-
-    The block of :func:`snet_ros.core._solver.solve_M` in matrix products: row ``a`` has
-    Hessian ``H_a[j, k] = tr(G P_j A_a P_k^T)`` and linear term ``g_a[j] = tr(P_j B_a)``.
-    Rows whose Hessian vanishes (actions without data) are left unchanged.
-    """
-    nm, ns = P.shape[0], P.shape[1]
-    na = M.shape[0]
-    Pf = P.reshape(nm, ns * ns)
-    C = (G @ P)[None] @ A[:, None]                              # (Nm, nm, ns, ns): G P_j A_a
-    H = C.reshape(na, nm, ns * ns) @ Pf.T                       # (Nm, nm, nm)
-    g = B.transpose(0, 2, 1).reshape(na, ns * ns) @ Pf.T        # (Nm, nm)
-    lip = np.linalg.eigvalsh(H)[:, -1]
-    active = lip > 1e-12 * max(1.0, float(lip.max(initial=0.0)))
-    if not np.any(active):
-        return M
-    Ha, ga, step = H[active], g[active], 1.0 / lip[active][:, None]
-
-    def grad(Mr):
-        return (Ha @ Mr[:, :, None])[:, :, 0] - ga
-
-    def loss(Mr):
-        return float(0.5 * np.vdot(Mr, (Ha @ Mr[:, :, None])[:, :, 0]) - np.vdot(ga, Mr))
-
-    M = M.copy()
-    M[active] = _fista(M[active], grad, loss, step, n_steps)
-    return M
-
-
 def _add_outer(A, actions, U, V, weights):
     """``A[a_i] += w_i u_i v_i^T`` for every row ``i`` (repeated actions accumulate)."""
     if U.shape[0] == 1:
@@ -503,7 +407,7 @@ class OnlineSNet(PredictorMixin):
             self._motion_sum = np.vstack([self._motion_sum,
                                           np.zeros((new - old, self._motion_sum.shape[1]))])
         self.n_actions_ = new
-        _gauge_M(self.M_, self.P_, self._m_norm())
+        _solver.gauge_M(self.M_, self.P_, self._m_norm())
         for a, label in zip(range(old, new), labels):
             self.grown_actions_.append({'action': a, 'at_triplet': int(self.n_seen_),
                                         'init': label})
@@ -590,9 +494,9 @@ class OnlineSNet(PredictorMixin):
         n_p = int(self.p_steps)
         if not np.any(P):  # from scratch: start inside the orthant, as the batch solver does
             P, n_p = P + 1e-3, 4 * n_p
-        self.P_ = step_P(P, self.M_, G, A, B, n_p)
-        self.M_ = step_M(self.M_, self.P_, G, A, B, int(self.m_steps))
-        _gauge_M(self.M_, self.P_, self._m_norm())
+        self.P_ = _solver.solve_P(P, self.M_, G, A, B, 0.0, n_p)
+        self.M_ = _solver.solve_M(self.M_, self.P_, G, A, B, int(self.m_steps))
+        _solver.gauge_M(self.M_, self.P_, self._m_norm())
 
     def buffer_data(self):
         """The buffer in stream order: ``(I0, I1, actions, weights)``.
@@ -616,11 +520,11 @@ class OnlineSNet(PredictorMixin):
         state = _solver.SolverState(self.S_.copy(), self.M_.copy(), self.P_.copy())
         if self.s_block == 'joint':
             loss = _solver.minimise_joint(state, data, int(self.s_steps))
-            _gauge_M(state.M, state.P, self._m_norm())
+            _solver.gauge_M(state.M, state.P, self._m_norm())
         else:
             loss = _solver.minimise_S(state, _solver.action_predictors(state.M, state.P), data,
                                       int(self.s_steps))
-        _gauge_S(state.S, state.P, self._s_norm())
+        _solver.gauge_S(state.S, state.P, self._s_norm())
         self.S_, self.M_, self.P_ = state.S, state.M, state.P
         self.code_xx_, self.code_xy_ = _solver.code_stats(self.S_, data)
         self.action_weight_ = np.bincount(acts, weights=w, minlength=self.n_actions_)
@@ -656,6 +560,16 @@ class OnlineSNet(PredictorMixin):
         Pa = _solver.action_predictors(self.M_, self.P_)
         codes = I0 @ self.S_.T
         return np.einsum('nrt,nt->nr', Pa[actions], codes) @ self.S_
+
+    @property
+    def n_buffered_(self):
+        """Triplets in the replay buffer now (at most ``buffer_size``)."""
+        return self._buf_len
+
+    @property
+    def ready_(self):
+        """True once updates have started: the buffer reached ``warmup`` or S has been stepped."""
+        return self._buf_len >= self.warmup or self.n_s_steps_ > 0
 
     def to_snet(self):
         """A fitted :class:`SNet` holding a copy of the current S, M and P."""
@@ -757,11 +671,15 @@ class OnlineSNet(PredictorMixin):
         model._motion_count = np.array(arrays['motion_count'], dtype=np.float64)
         if 'motion_sum' in arrays:
             model._motion_sum = np.array(arrays['motion_sum'], dtype=np.float64)
-        model.n_seen_ = int(info['n_seen'])
-        model.n_s_steps_ = int(info['n_s_steps'])
-        model._since_s = int(info['since_s'])
-        model._yy = float(info['yy'])
-        model._preq_sum, model._preq_weight = (float(v) for v in info['prequential'])
+        try:
+            model.n_seen_ = int(info['n_seen'])
+            model.n_s_steps_ = int(info['n_s_steps'])
+            model._since_s = int(info['since_s'])
+            model._yy = float(info['yy'])
+            model._preq_sum, model._preq_weight = (float(v) for v in info['prequential'])
+        except (KeyError, TypeError, ValueError) as err:
+            msg = f'{path}: incomplete OnlineSNet metadata ({err!r})'
+            raise ModelFileError(msg) from err
         model.grown_actions_ = list(info.get('grown_actions', []))
         model.history_ = list(info.get('history', []))
         return model

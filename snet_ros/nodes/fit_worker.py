@@ -260,10 +260,10 @@ class _Worker:
         o = self.online
         if o is None or getattr(o, 'S_', None) is None:
             return None
-        preq = o.prequential_rmse_ if hasattr(o, '_preq_weight') else math.nan
+        preq = o.prequential_rmse_
         return {'S': o.S_, 'M': o.M_, 'P': o.P_, 'n_actions': int(o.n_actions_),
                 'n_pixels': int(o.n_pixels_), 'n_seen': int(o.n_seen_),
-                'ready': bool(o._buf_len >= o.warmup or o.n_s_steps_ > 0),
+                'ready': bool(o.ready_),
                 'grown_actions': list(o.grown_actions_), 'n_s_steps': int(o.n_s_steps_),
                 'prequential_rmse': None if math.isnan(preq) else float(preq),
                 'retina_shape': o.retina_shape}

@@ -8,7 +8,7 @@ import pytest
 from snet_ros.core import _solver
 from snet_ros.core.errors import ConvergenceWarning, ModelFileError, NotFittedError
 from snet_ros.core.model import SNet
-from snet_ros.core.online import OnlineSNet, step_M, step_P
+from snet_ros.core.online import OnlineSNet
 from snet_ros.sim import ACT_XY, make_environment, make_triplets
 
 SMALL = {'n_sensors': 4, 'n_motors': 4, 'buffer_size': 300, 'warmup': 50, 's_every': 10,
@@ -33,20 +33,6 @@ def feed(model, triplets, start=0, stop=None, batch=1):
         hi = min(stop, lo + batch)
         model.partial_fit(triplets.I0[lo:hi], triplets.I1[lo:hi], triplets.actions[lo:hi])
     return model
-
-
-def test_step_p_and_step_m_match_the_batch_solver_blocks():
-    rng = np.random.default_rng(0)
-    S, M, P = rng.random((5, 30)), rng.random((20, 4)), rng.random((4, 5, 5))
-    acts = rng.integers(0, 19, 200)     # action 19 has no data: its M row stays
-    data = _solver.prepare_data(rng.random((200, 30)), rng.random((200, 30)), acts, 20,
-                                dtype=np.float64)
-    A, B = _solver.code_stats(S, data)
-    G = S @ S.T
-    np.testing.assert_allclose(step_P(P, M, G, A, B, 7),
-                               _solver.solve_P(P, M, G, A, B, data.yy, 7), atol=1e-12)
-    np.testing.assert_allclose(step_M(M, P, G, A, B, 7),
-                               _solver.solve_M(M, P, G, A, B, 7), atol=1e-12)
 
 
 def test_partial_fit_reduces_the_error_on_a_stream(stream, test_set):
