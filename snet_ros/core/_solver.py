@@ -74,6 +74,7 @@ class SolverData:
     bounds: np.ndarray
     order: np.ndarray
     yy: float
+    _ZT: np.ndarray = field(default=None, repr=False)
 
     @property
     def n_samples(self):
@@ -114,10 +115,14 @@ class SolverData:
     def back_project(self, C):
         """``C^T [X; Y]`` for ``C`` of shape (2 n, ns), in float64, shape (ns, Ns); one product.
 
-        ``C.T @ Z`` keeps the long axis inside the BLAS call (``(Z^T C)^T`` was not faster and
-        ``U^T R`` with a transposed right factor was several times slower).
+        It multiplies a contiguous copy of ``Z^T`` (made once, on first use): OpenBLAS runs
+        ``Z^T C`` with both operands contiguous about 3x faster than ``C^T Z`` for these skinny
+        shapes (float32, 16200 x 225 by 9: 2.9 ms against 9 ms), at the cost of a second copy
+        of the images.
         """
-        out = (C.T.astype(self.Z.dtype) @ self.Z).astype(np.float64, copy=False)
+        if self._ZT is None:
+            self._ZT = np.ascontiguousarray(self.Z.T)
+        out = (self._ZT @ C.astype(self.Z.dtype)).T.astype(np.float64)
         out += np.outer(C.sum(axis=0), self.mean)
         return out
 
