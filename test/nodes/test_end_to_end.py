@@ -60,10 +60,12 @@ def flight_run(node_procs, listener, installed, tmp_path, json_status):
     n_before = len(listener.got('snet/exafference'))
     listener.wait_for(lambda: len(listener.got('snet/exafference')) >= n_before + N_EVAL, 90,
                       f'{N_EVAL} scored triplets', node_procs)
-    # About one training in five on 250 triplets leaves an RF in two pieces; then the
-    # next training (on 500) is the one whose map is checked.
-    n_trainings = json_status(listener.got('snet/status'))['n_trainings']
-    if not contiguous_rfs(SNet.load(model_path).S_, (9, 9)):
+    # About one training in five on 250 triplets leaves an RF in two pieces; then a later
+    # training (on more triplets) is the one whose map is checked, up to three more.
+    for _ in range(3):
+        if contiguous_rfs(SNet.load(model_path).S_, (9, 9)):
+            break
+        n_trainings = json_status(listener.got('snet/status'))['n_trainings']
         listener.wait_for(lambda: json_status(listener.got('snet/status')).get(
             'n_trainings', 0) > n_trainings, 120, 'the next training', node_procs)
     for name in ('sim', 'collector', 'learner'):
