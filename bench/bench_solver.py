@@ -16,7 +16,8 @@ all in this process on the same data. The plateau is the fast run's best validat
 time to plateau is the first time the validation RMSE is within 1% of it. Since the machine is
 shared, the table also gives evaluation counts (image-product passes) and the ratio
 ``plain time / fast time`` to reach the best RMSE plain reached (a lower bound on the speed-up at
-the plateau when plain never gets there). Peak memory is tracemalloc's peak during each fit.
+the plateau when plain never gets there). Peak memory is tracemalloc's peak during a separate
+5-iteration fit of each solver (tracing slows a fit, so the timed fit runs untraced).
 """
 
 import argparse
@@ -65,6 +66,23 @@ def _environment():
     return 'texture', make_environment('texture', random_state=0)
 
 
+def _peak_mb(make_model, train, val, n_iter=5):
+    """tracemalloc's peak over a short fit of the same model (all arrays exist by then).
+
+    Kept apart from the timed fit: tracing every allocation slowed the timed fit 2.4x.
+    """
+    model = make_model()
+    model.max_iter = n_iter
+    tracemalloc.start()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter('ignore', ConvergenceWarning)
+            model.fit(*train.as_fit_args(), validation=val.as_fit_args())
+        return tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
+
+
 def _fit(label, make_model, train, val):
     """Fit, returning a dict with the per-iteration curve (time, evals, val RMSE)."""
     curve = []
@@ -72,15 +90,13 @@ def _fit(label, make_model, train, val):
         def callback(record):
             curve.append((record['time_s'], counter.n, record['val_rmse']))
         model = make_model()
-        tracemalloc.start()
         start = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter('ignore', ConvergenceWarning)
             model.fit(*train.as_fit_args(), validation=val.as_fit_args(), callback=callback)
         total = time.perf_counter() - start
-        peak = tracemalloc.get_traced_memory()[1]
-        tracemalloc.stop()
-    return {'label': label, 'curve': curve, 'total_s': total, 'peak_mb': peak / 2**20,
+    return {'label': label, 'curve': curve, 'total_s': total,
+            'peak_mb': _peak_mb(make_model, train, val),
             'n_iter': model.n_iter_, 'best': min(c[2] for c in curve), 'evals': counter.n}
 
 
