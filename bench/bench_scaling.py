@@ -72,6 +72,8 @@ def sweep(name, key, rows):
               f'{1e3 * r["codes"]:>9.2f}{1e3 * r["back"]:>9.2f}{1e3 * r["rest"]:>9.2f}'
               f'{1e3 * r["setup"]:>11.2f}')
     x = [r[key] for r in rows]
+    if len(set(x)) < 2:      # one size: no growth to fit
+        return
     parts = ', '.join(f'{part} {_slope(x, [max(r[part], 1e-6) for r in rows]):.2f}'
                       for part in ('eval', 'codes', 'back', 'rest', 'setup'))
     print(f'growth exponents in {key}: {parts}')
