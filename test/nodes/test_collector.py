@@ -1,5 +1,6 @@
 """The collector node in its own process: MAVLink vs odometry, bad input, encodings."""
 
+import json
 import math
 import socket
 import time
@@ -71,6 +72,22 @@ def test_mavlink_stream_gives_the_same_triplets_as_odometry(node_procs, listener
     flight = CameraFlight(flight='random', env_size=128, camera_shape=(24, 24), max_dyaw=0.2,
                           random_state=3)
     n_frames = 2 * 60
+    # UDP drops whatever is sent before the collector's socket reads: repeat the first pose
+    # until the MAVLink collector has seen it, so that both collectors start from frame 0
+    # (the repeats carry the same time stamp, and the pose track drops the duplicates).
+    listener.record(String, 'snet/collector_status')
+    x, y, z, yaw = flight.frame(0.0)[1].enu
+
+    def mavlink_seen():
+        for msg in reversed(listener.got('snet/collector_status')):
+            counts = json.loads(msg.data).get('mavlink')
+            if counts is not None and counts['LOCAL_POSITION_NED'] > 0 and counts['ATTITUDE'] > 0:
+                return True
+        sender.mav.attitude_send(0, 0.0, 0.0, math.pi / 2 - yaw, 0.0, 0.0, 0.0)
+        sender.mav.local_position_ned_send(0, y, x, -z, 0.0, 0.0, 0.0)
+        time.sleep(0.05)
+        return False
+    listener.wait_for(mavlink_seen, 20, 'the MAVLink collector reading UDP', node_procs)
     for k in range(n_frames):
         t = T0_NS + k * FRAME_NS
         img, st = flight.frame((t - T0_NS) / 1e9)
