@@ -4,7 +4,20 @@ import numpy as np
 
 from .metrics import rmse
 
-__all__ = ['PredictorMixin']
+__all__ = ['PredictorMixin', 'json_params']
+
+
+def json_params(estimator, names):
+    """``estimator``'s constructor arguments ``names`` as a JSON-friendly dict.
+
+    A Generator ``random_state`` becomes None (it cannot be stored) and ``retina_shape`` a list.
+    """
+    params = {name: getattr(estimator, name) for name in names}
+    if isinstance(params.get('random_state'), np.random.Generator):
+        params['random_state'] = None
+    if params.get('retina_shape') is not None:
+        params['retina_shape'] = [int(v) for v in params['retina_shape']]
+    return params
 
 
 class PredictorMixin:

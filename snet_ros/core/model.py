@@ -7,7 +7,7 @@ import warnings
 import numpy as np
 
 from . import _solver
-from .base import PredictorMixin
+from .base import json_params, PredictorMixin
 from .errors import ConvergenceWarning, ModelFileError
 from .persistence import load_npz, save_npz_atomic
 from .validation import check_images, check_is_fitted, check_random_state, check_triplets
@@ -133,12 +133,7 @@ class SNet(PredictorMixin):
 
     def get_params(self):
         """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
-        params = {name: getattr(self, name) for name in self._PARAM_NAMES}
-        if isinstance(params['random_state'], np.random.Generator):
-            params['random_state'] = None
-        if params['retina_shape'] is not None:
-            params['retina_shape'] = [int(v) for v in params['retina_shape']]
-        return params
+        return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):
         for name in ('n_sensors', 'n_motors', 'max_iter', 'patience'):

@@ -53,7 +53,7 @@ import time
 import numpy as np
 
 from . import _solver
-from .base import PredictorMixin
+from .base import json_params, PredictorMixin
 from .errors import ModelFileError
 from .persistence import load_npz, save_npz_atomic
 from .validation import (check_actions, check_images, check_is_fitted, check_random_state,
@@ -184,11 +184,7 @@ class OnlineSNet(PredictorMixin):
 
     def get_params(self):
         """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
-        params = {name: getattr(self, name) for name in self._PARAM_NAMES}
-        if isinstance(params['random_state'], np.random.Generator):
-            params['random_state'] = None
-        if params['retina_shape'] is not None:
-            params['retina_shape'] = [int(v) for v in params['retina_shape']]
+        params = json_params(self, self._PARAM_NAMES)
         for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
                      's_steps', 'warmup'):
             params[name] = int(params[name])
