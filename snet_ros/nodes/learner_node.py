@@ -204,7 +204,7 @@ class LearnerNode(Node):
         self.rf_pub = self.create_publisher(Image, 'snet/rf_map', latched)
         self.mf_pub = self.create_publisher(Image, 'snet/mf_map', latched)
         self.status_pub = self.create_publisher(String, 'snet/status', QoSProfile(depth=10))
-        self.create_subscription(Image, 'snet/triplets', self.on_triplet, QoSProfile(depth=100))
+        self.create_subscription(Image, 'snet/triplets', self.on_triplet, QoSProfile(depth=1000))
         self.create_service(Trigger, 'snet/train', self.on_train)
         self.create_service(Trigger, 'snet/save', self.on_save)
         self.create_service(Trigger, 'snet/reset', self.on_reset)
