@@ -8,10 +8,7 @@ DEMO=(snet-demo --duration 60 --object)
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
 
-export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
-export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
-export MPLBACKEND=${MPLBACKEND:-Agg}
-unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
+source scripts/_env.sh
 
 # The console script is installed as soon as setup.py names it; check its module exists too.
 if ! .venv/bin/python - "${DEMO[0]}" <<'PY'

@@ -6,11 +6,7 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 bash scripts/setup.sh
 
-# 2 cores shared by everything: one BLAS/OpenMP thread per process unless told otherwise.
-export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
-export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
-export MPLBACKEND=${MPLBACKEND:-Agg}
-unset _ROS_WHEELS_BOOTSTRAP_COMPLETE
+source scripts/_env.sh
 
 # Default to the whole test/ tree unless a path or node id was given
 # (`bash scripts/test.sh -k rmse` runs all of test/, `bash scripts/test.sh test/core` only that).

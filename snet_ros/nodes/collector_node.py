@@ -34,7 +34,6 @@ import threading
 
 import rclpy
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import CompressedImage, Image
@@ -44,6 +43,7 @@ from ..core.errors import ModelFileError
 from ..io import MotionQuantiser, TripletBuilder, stamp_to_ns
 from ..io.images import ENCODINGS as ENCODINGS_INFO
 from ._params import Param, declare, in_range, non_negative, one_of, positive
+from ._spin import spin_node
 from .triplet_msg import encode
 
 __all__ = ['CollectorNode', 'PARAMS', 'main', 'check_image_header']
@@ -294,17 +294,7 @@ class CollectorNode(Node):
 
 def main(args=None):
     """Run the collector node until Ctrl-C."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = CollectorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(CollectorNode, args)
 
 
 if __name__ == '__main__':

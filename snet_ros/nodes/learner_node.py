@@ -79,7 +79,6 @@ from collections import deque
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PointStamped
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Image
@@ -90,6 +89,7 @@ from ..core.errors import ModelFileError
 from ..core.model import SNet
 from ..viz.maps import mf_map, rf_map
 from ._params import Param, declare, in_range, non_negative, one_of, positive
+from ._spin import spin_node
 from .fit_worker import WorkerClient, WorkerError, snet_from_reply
 from .triplet_msg import TripletMsgError, decode
 
@@ -647,22 +647,15 @@ class LearnerNode(Node):
         return super().destroy_node()
 
 
+def _save_on_exit(node):
+    ok, message = node.save()
+    if ok:
+        node.get_logger().info(f'on exit: {message}')
+
+
 def main(args=None):
     """Run the learner until Ctrl-C; Ctrl-C saves the model."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = LearnerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            ok, message = node.save()
-            if ok:
-                node.get_logger().info(f'on exit: {message}')
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(LearnerNode, args, on_exit=_save_on_exit)
 
 
 if __name__ == '__main__':

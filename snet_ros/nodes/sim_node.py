@@ -37,7 +37,6 @@ import numpy as np
 import rclpy
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.time import Time
@@ -45,6 +44,7 @@ from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
 from ._params import Param, declare, non_negative, one_of, positive
+from ._spin import spin_node
 from ..sim import ENVIRONMENT_NAMES, get_environment
 from .sim_world import FLIGHTS, CameraFlight
 
@@ -215,17 +215,7 @@ class SimNode(Node):
 
 def main(args=None):
     """Run the sim node until Ctrl-C."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(SimNode, args)
 
 
 if __name__ == '__main__':
