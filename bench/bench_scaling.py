@@ -3,6 +3,9 @@
 Usage::
 
     OMP_NUM_THREADS=1 OPENBLAS_NUM_THREADS=1 python bench/bench_scaling.py [--quick] [--plateau]
+    python bench/bench_scaling.py --threads          # all cores: scipy BLAS pinned or not
+    python bench/bench_scaling.py --target 32 [--environment PATH]   # issue 6's targets,
+    python bench/bench_scaling.py --target 64 [--environment PATH]   # all cores
 
 For each configuration (ExpXY on the built-in texture, seed 0) it times one loss-and-gradient
 evaluation of the joint solver (median of repeats), split into the two image products (codes
@@ -13,21 +16,32 @@ varies one of ``Ns``, ``n_sensors`` and the number of triplets; the fitted growt
 the least-squares slope of log(time) on log(size). ``--plateau`` also fits SNet on each ``Ns``
 and reports the time to within 1% of its best validation RMSE (slow).
 
+``--threads`` times a short 32x32 / 36 RF / 16 MF fit twice in one process, with scipy's own
+OpenBLAS pinned to one thread during the solves (the default, :mod:`snet_ros.core._threads`) and
+without, and prints the ratio; run it without thread limits. ``--target 32`` and ``--target 64``
+run issue 6's two problems (32x32 / 36 / 16 with a 60 s budget, 64x64 / 100 / 25 with 600 s) on
+ExpXY over ``--environment`` (default: the built-in texture), against the linear NNet with as
+many hidden units as RFs and the patch mean, and print the validation curve, the time to within
+1% of the run's best validation RMSE, the test RMSEs and the peak resident memory.
+
 The paper states ``O(nm ns^2 + ns Ns)`` per sample for a prediction; fitting adds the factor
 ``n`` (samples) and the gradient's back-projection, so the expected per-evaluation cost is
 ``~4 n Ns ns`` (the image products) plus ``n ns^2`` and ``Nm nm ns^2`` terms.
 """
 
 import argparse
+import contextlib
+import resource
 import time
 import warnings
 
 import numpy as np
 
 from snet_ros.core import _solver
+from snet_ros.core.baselines import LinearNNet, PatchMeanPredictor
 from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
-from snet_ros.sim import make_environment, make_splits
+from snet_ros.sim import get_environment, make_environment, make_splits
 
 
 def _median_time(fn, repeats):
@@ -98,11 +112,81 @@ def plateau_times(env, sides, n_per):
               f'{total / model.n_iter_:>8.3f}')
 
 
+def _fit_curve(train, val, ns, nm, budget_s=None, max_iter=500):
+    curve = []
+    model = SNet(ns, nm, n_actions=81, random_state=0, max_iter=max_iter, time_budget_s=budget_s)
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', ConvergenceWarning)
+        start = time.perf_counter()
+        model.fit(*train.as_fit_args(), validation=val.as_fit_args(),
+                  callback=lambda r: curve.append((r['time_s'], r['val_rmse'])))
+        total = time.perf_counter() - start
+    return model, curve, total
+
+
+def threads_ratio(env, side=32, ns=36, nm=16, n_iter=3):
+    """A short fit with scipy's BLAS pinned to one thread (default) against unpinned."""
+    train, val, _ = make_splits(env, 'xy', 100, retina_shape=(side, side), random_state=0)
+    pinned = _solver.scipy_blas_single_threaded
+    times = {}
+    try:
+        for label, ctx in (('unpinned', contextlib.nullcontext), ('pinned', pinned)):
+            _solver.scipy_blas_single_threaded = ctx
+            times[label] = _fit_curve(train, val, ns, nm, max_iter=n_iter)[2]
+    finally:
+        _solver.scipy_blas_single_threaded = pinned
+    print(f'\nscipy BLAS during the solves ({side}x{side}, {ns} RFs, {nm} MFs, {n_iter} iterations)')
+    print(f'unpinned {times["unpinned"]:.2f} s, pinned {times["pinned"]:.2f} s, '
+          f'ratio {times["unpinned"] / times["pinned"]:.2f}x')
+
+
+TARGETS = {32: (36, 16, 60.0), 64: (100, 25, 600.0)}
+
+
+def target_run(env, side, budget=None):
+    """Issue 6's scale target for a ``side x side`` retina: curve, time to 1%, memory."""
+    ns, nm, default_budget = TARGETS[side]
+    budget = budget or default_budget
+    train, val, test = make_splits(env, 'xy', 100, retina_shape=(side, side), random_state=0)
+    print(f'\n{side}x{side} retina, {ns} RFs, {nm} MFs, {train.I0.shape[0]} training triplets, '
+          f'budget {budget:.0f} s')
+    start = time.perf_counter()
+    linear = LinearNNet(n_hidden=ns).fit(*train.as_fit_args())
+    print(f'linear NNet ({ns} hidden): val {linear.rmse(*val.as_fit_args()):.4f}, test '
+          f'{linear.rmse(*test.as_fit_args()):.4f} ({time.perf_counter() - start:.1f} s)')
+    mean = PatchMeanPredictor().fit(*train.as_fit_args())
+    print(f'patch mean: test {mean.rmse(*test.as_fit_args()):.4f}')
+    model, curve, total = _fit_curve(train, val, ns, nm, budget_s=budget)
+    for t, v in curve:
+        print(f'  {t:8.1f} s  val {v:.5f}')
+    best = min(v for _, v in curve)
+    hit = next(t for t, v in curve if v <= 1.01 * best)
+    print(f'SNet: best val {best:.5f} at iteration {model.best_iter_}, within 1% of it at '
+          f'{hit:.1f} s; test {model.rmse(*test.as_fit_args()):.5f}; {model.n_iter_} '
+          f'iterations in {total:.1f} s; stopped by '
+          f'{"the budget" if total >= budget else "the stopping rule"}')
+    print(f'peak resident memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB')
+
+
 def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--quick', action='store_true', help='smoke test: small sizes')
     parser.add_argument('--plateau', action='store_true', help='also fit to the plateau')
+    parser.add_argument('--threads', action='store_true',
+                        help='only time scipy BLAS pinned against unpinned')
+    parser.add_argument('--target', type=int, choices=sorted(TARGETS),
+                        help="only run one of issue 6's scale targets")
+    parser.add_argument('--budget', type=float,
+                        help="--target's time budget in s (default: the issue's)")
+    parser.add_argument('--environment', default='texture',
+                        help='environment name or image path for --target')
     opts = parser.parse_args(args)
+    if opts.threads:
+        threads_ratio(make_environment('texture', random_state=0))
+        return 0
+    if opts.target:
+        target_run(get_environment(opts.environment, random_state=0), opts.target, opts.budget)
+        return 0
     env = make_environment('texture', random_state=0)
     if opts.quick:
         sides, sensors, n_pers, repeats = (9, 15), (4, 9), (10, 20), 3

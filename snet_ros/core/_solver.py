@@ -39,28 +39,36 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ._threads import scipy_blas_single_threaded
+
 __all__ = ['SolverData', 'SolverState', 'SolverSettings', 'prepare_data', 'init_state', 'run',
            'predict_codes', 'predict_images', 'loss_and_grad_S', 'loss_and_grads']
 
 
 @dataclass
 class SolverData:
-    """Triplets sorted by action and stacked as ``Z = [X; Y] - mean``, for the S block's products.
+    """Triplets sorted by action and stacked as ``Z^T = [X; Y]^T - mean``, for the image products.
 
     Only two products of the images are needed per evaluation of the S loss and gradient: the
     codes ``[O0; O1] = Z S^T`` and the back-projection ``C^T Z`` (see :func:`loss_and_grad_S`).
-    Stacking ``X`` and ``Y`` makes each a single tall BLAS call. The images are centred on their
-    mean pixel values first; the mean's share is added back exactly in float64
-    (``Z S^T = Zc S^T + 1 (S mean)^T``), so the large common mean never goes through the
-    low-precision product. That keeps float32 storage (half the memory and about twice the BLAS
-    speed) accurate to ~1e-7 relative on the codes.
+    Stacking ``X`` and ``Y`` makes each a single BLAS call. The images are kept transposed,
+    pixels by samples, because OpenBLAS runs both products fastest with that operand: ``S Z^T``
+    and ``Z^T C`` with two threads were as fast as or faster than ``Z S^T`` and ``C^T Z`` on every
+    shape measured, from 225 x 16200 by 9 (1.7 against 2.6 ms) to 4096 x 16200 by 100, where the
+    single-threaded ``Z S^T`` took 0.96 s against 0.37 s (``bench/bench_scaling.py``). One copy,
+    not two, keeps a 64 x 64 retina's 8100 triplets at 265 MB.
+
+    The images are centred on their mean pixel values first; the mean's share is added back
+    exactly in float64 (``Z S^T = Zc S^T + 1 (S mean)^T``), so the large common mean never goes
+    through the low-precision product. That keeps float32 storage (half the memory and about
+    twice the BLAS speed) accurate to ~1e-7 relative on the codes.
 
     Attributes
     ----------
-    Z : ndarray of shape (2 n, Ns), dtype ``dtype``
-        Centred ``X`` (rows ``:n``) over centred ``Y`` (rows ``n:``), rows grouped by action.
+    ZT : ndarray of shape (Ns, 2 n), dtype ``dtype``, C-contiguous
+        Centred ``X`` (columns ``:n``) beside centred ``Y`` (columns ``n:``), grouped by action.
     mean : ndarray of float64 of shape (Ns,)
-        The pixel means removed from ``Z``.
+        The pixel means removed from the images.
     bounds : ndarray of int of shape (n_actions + 1,)
         Action ``a`` owns rows ``bounds[a]:bounds[a + 1]`` of ``X`` and of ``Y``.
     order : ndarray of int of shape (n,)
@@ -69,20 +77,24 @@ class SolverData:
         ``sum(Y ** 2)``, the constant term of the loss.
     """
 
-    Z: np.ndarray
+    ZT: np.ndarray
     mean: np.ndarray
     bounds: np.ndarray
     order: np.ndarray
     yy: float
-    _ZT: np.ndarray = field(default=None, repr=False)
+
+    @property
+    def Z(self):
+        """``[X; Y] - mean``, shape (2 n, Ns): a transposed view of ``ZT``."""
+        return self.ZT.T
 
     @property
     def n_samples(self):
-        return self.Z.shape[0] // 2
+        return self.ZT.shape[1] // 2
 
     @property
     def n_pixels(self):
-        return self.Z.shape[1]
+        return self.ZT.shape[0]
 
     @property
     def n_actions(self):
@@ -91,12 +103,12 @@ class SolverData:
     @property
     def X(self):
         """Action-sorted ``I0`` in float64, shape (n, Ns) (a new array)."""
-        return self.Z[:self.n_samples].astype(np.float64) + self.mean
+        return self.ZT[:, :self.n_samples].T.astype(np.float64) + self.mean
 
     @property
     def Y(self):
         """Action-sorted ``I1`` in float64, shape (n, Ns) (a new array)."""
-        return self.Z[self.n_samples:].astype(np.float64) + self.mean
+        return self.ZT[:, self.n_samples:].T.astype(np.float64) + self.mean
 
     def segments(self):
         """Yield ``(a, start, stop)`` for every action that has samples."""
@@ -105,24 +117,17 @@ class SolverData:
             yield int(a), int(b[a]), int(b[a + 1])
 
     def codes(self, S):
-        """``(O0, O1) = (X S^T, Y S^T)`` in float64, each of shape (n, ns); one product."""
-        O = self.Z @ S.T.astype(self.Z.dtype)
-        O = O.astype(np.float64, copy=False)
+        """``(O0, O1) = (X S^T, Y S^T)`` in float64, each C-contiguous (n, ns); one product."""
+        O = np.empty((self.ZT.shape[1], S.shape[0]))
+        O[...] = (S.astype(self.ZT.dtype) @ self.ZT).T
         O += S @ self.mean
         n = self.n_samples
         return O[:n], O[n:]
 
     def back_project(self, C):
-        """``C^T [X; Y]`` for ``C`` of shape (2 n, ns), in float64, shape (ns, Ns); one product.
-
-        It multiplies a contiguous copy of ``Z^T`` (made once, on first use): OpenBLAS runs
-        ``Z^T C`` with both operands contiguous about 3x faster than ``C^T Z`` for these skinny
-        shapes (float32, 16200 x 225 by 9: 2.9 ms against 9 ms), at the cost of a second copy
-        of the images.
-        """
-        if self._ZT is None:
-            self._ZT = np.ascontiguousarray(self.Z.T)
-        out = (self._ZT @ C.astype(self.Z.dtype)).T.astype(np.float64)
+        """``C^T [X; Y]`` for ``C`` of shape (2 n, ns), in float64, shape (ns, Ns); one product."""
+        out = np.empty((C.shape[1], self.ZT.shape[0]))
+        out[...] = (self.ZT @ C.astype(self.ZT.dtype)).T
         out += np.outer(C.sum(axis=0), self.mean)
         return out
 
@@ -142,10 +147,10 @@ def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
     I0 = np.asarray(I0, dtype=np.float64)
     I1 = np.asarray(I1, dtype=np.float64)
     mean = 0.5 * (I0.mean(axis=0) + I1.mean(axis=0))
-    Z = np.empty((2 * n, n_pixels), dtype=dtype)
-    np.subtract(I0[order], mean, out=Z[:n], casting='same_kind')
-    np.subtract(I1[order], mean, out=Z[n:], casting='same_kind')
-    return SolverData(Z, mean, bounds, order, float(np.einsum('ij,ij->', I1, I1)))
+    ZT = np.empty((n_pixels, 2 * n), dtype=dtype)
+    ZT[:, :n] = (I0[order] - mean).T
+    ZT[:, n:] = (I1[order] - mean).T
+    return SolverData(ZT, mean, bounds, order, float(np.einsum('ij,ij->', I1, I1)))
 
 
 @dataclass
@@ -392,8 +397,9 @@ def _lipschitz_K(M, A):
         W = np.matmul(A, (M @ V)[:, :, None])[:, :, 0]          # A_a (sum_k M[a,k] V_k)
         return (M.T @ W).ravel()
     op = LinearOperator((nm * ns, nm * ns), matvec=matvec, dtype=np.float64)
-    value = eigsh(op, k=1, which='LA', v0=np.ones(nm * ns), tol=1e-8,
-                  return_eigenvectors=False)[0]
+    with scipy_blas_single_threaded():
+        value = eigsh(op, k=1, which='LA', v0=np.ones(nm * ns), tol=1e-8,
+                      return_eigenvectors=False)[0]
     return float(value) * (1.0 + 1e-3)
 
 
@@ -518,9 +524,11 @@ def minimise_S(state, Pa, data, n_steps):
         loss, grad = loss_and_grad_S(flat.reshape(shape), Pa, data)
         return loss, grad.ravel()
 
-    res = minimize(fun, state.S.ravel(), jac=True, method='L-BFGS-B',
-                   bounds=Bounds(0.0, np.inf),
-                   options={'maxiter': n_steps, 'maxcor': 10, 'ftol': 1e-12, 'gtol': 1e-12})
+    with scipy_blas_single_threaded():
+        res = minimize(fun, state.S.ravel(), jac=True, method='L-BFGS-B',
+                       bounds=Bounds(0.0, np.inf),
+                       options={'maxiter': n_steps, 'maxcor': 10, 'ftol': 1e-12,
+                                'gtol': 1e-12})
     state.S = np.maximum(res.x.reshape(shape), 0.0)
     return float(res.fun)
 
@@ -586,9 +594,10 @@ def minimise_joint(state, data, n_steps, maxcor=30):
             loss, *grads = loss_and_grads(*unpack(x), data)
         return loss, np.concatenate([g.ravel() * c for g, c in zip(grads, scales)])
 
-    res = minimize(fun, x0, jac=True, method='L-BFGS-B', bounds=Bounds(0.0, np.inf),
-                   options={'maxiter': n_steps, 'maxcor': maxcor, 'ftol': 1e-15,
-                            'gtol': 1e-15})
+    with scipy_blas_single_threaded():
+        res = minimize(fun, x0, jac=True, method='L-BFGS-B', bounds=Bounds(0.0, np.inf),
+                       options={'maxiter': n_steps, 'maxcor': maxcor, 'ftol': 1e-15,
+                                'gtol': 1e-15})
     state.S, state.M, state.P = (np.maximum(v, 0.0) for v in unpack(res.x))
     return float(res.fun)
 

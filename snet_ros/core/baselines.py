@@ -23,6 +23,7 @@ import numpy as np
 import scipy.linalg
 import scipy.optimize
 
+from ._threads import scipy_blas_single_threaded
 from .base import PredictorMixin
 from .errors import ConvergenceWarning
 from .metrics import rmse
@@ -199,9 +200,10 @@ def _fit_tanh_nnet(I0, I1, actions, n_actions, W1, W2, validation, max_iter, tol
     n_iter, reason = 0, 'max_iter'
     while n_iter < max_iter:
         options['maxiter'] = min(check_every, max_iter - n_iter)
-        res = scipy.optimize.minimize(_tanh_loss_grad, theta, jac=True,
-                                      args=(I0, actions, n_actions, I1, n_hidden, yy, I0_t),
-                                      method='L-BFGS-B', options=options)
+        with scipy_blas_single_threaded():     # see core/_threads
+            res = scipy.optimize.minimize(_tanh_loss_grad, theta, jac=True,
+                                          args=(I0, actions, n_actions, I1, n_hidden, yy, I0_t),
+                                          method='L-BFGS-B', options=options)
         theta = res.x
         n_iter += max(int(res.nit), 1)
         entry = evaluate(theta, n_iter, res.fun)

@@ -18,6 +18,12 @@ _LOG = logging.getLogger(__name__)
 _KIND = 'snet_ros.SNet'
 # Default iterations per outer iteration of each solver (see ``s_steps``).
 _S_STEPS = {'fast': 40, 'alternating': 10, 'plain': 1}
+# Above this many parameters the joint solver restarts L-BFGS-B less often (s_steps 100): each
+# restart costs scipy O(n_params) of Python bound handling (0.7 s at 59k parameters, 5.2 s at
+# 662k), and on 32x32 / 36 RFs / 16 MFs 100 steps reached 1% of the plateau in 61 s against
+# 78 s for 40 (and 79 s for 200). At 15x15 / 9 / 9 (3.5k) 40 was faster (3.1 s against 3.9 s).
+_LARGE_PROBLEM = 20_000
+_S_STEPS_LARGE = 100
 _VERSION = 1
 
 
@@ -54,8 +60,10 @@ class SNet(PredictorMixin):
         ``4 * p_steps`` on P.
     s_steps : int, optional
         Per iteration: bound-constrained L-BFGS iterations on S, M and P jointly with
-        ``solver='fast'`` (default 40; between iterations S and M are renormalised and L-BFGS
-        restarts, and 10 restarts too often: 2x slower on ExpXY), on S alone with
+        ``solver='fast'`` (default 40, or 100 from 20 000 parameters up; between iterations S
+        and M are renormalised and L-BFGS restarts, and 10 restarts too often: 2x slower on
+        ExpXY, while each restart costs scipy time in proportion to the parameters), on S
+        alone with
         ``'alternating'`` (default 10), and line-searched projected gradient steps on S with
         ``'plain'`` (always 1).
     s_norm, m_norm : float, optional
@@ -163,9 +171,14 @@ class SNet(PredictorMixin):
             msg = f'{caller}: tol must be >= 0, got {self.tol!r}'
             raise ValueError(msg)
 
-    def _settings(self, n_actions):
+    def _settings(self, n_actions, n_pixels):
         plain = self.solver == 'plain'
-        s_steps = 1 if plain else int(self.s_steps or _S_STEPS[self.solver])
+        default = _S_STEPS[self.solver]
+        n_params = (self.n_sensors * n_pixels + n_actions * self.n_motors
+                    + self.n_motors * self.n_sensors ** 2)
+        if self.solver == 'fast' and n_params >= _LARGE_PROBLEM:
+            default = _S_STEPS_LARGE
+        s_steps = 1 if plain else int(self.s_steps or default)
         return _solver.SolverSettings(
             max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
@@ -208,7 +221,7 @@ class SNet(PredictorMixin):
                                         n_actions=n_actions, suffix='_val')
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
-        settings = self._settings(n_actions)
+        settings = self._settings(n_actions, I0.shape[1])
         # float32 training images: half the memory, ~2x faster products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors, rng,

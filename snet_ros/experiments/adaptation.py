@@ -84,8 +84,8 @@ def _warm_fit(model, train, val, solver, max_iter):
     data = _solver.prepare_data(train.I0, train.I1, train.actions, model.n_actions_,
                                 dtype=np.float32)
     val_data = _solver.prepare_data(val.I0, val.I1, val.actions, model.n_actions_)
-    (S, M, P, _), n_iter, _ = _solver.run(state, data, warm._settings(model.n_actions_),
-                                          val_data)
+    settings = warm._settings(model.n_actions_, model.n_pixels_)
+    (S, M, P, _), n_iter, _ = _solver.run(state, data, settings, val_data)
     warm.S_, warm.M_, warm.P_ = S, M, P
     warm.n_pixels_, warm.n_actions_ = model.n_pixels_, model.n_actions_
     warm.n_iter_ = n_iter

@@ -214,3 +214,12 @@ def test_per_action_M_hessians_match_the_trace_formula():
             for k in range(st.P.shape[0]):
                 expected = np.trace(G @ st.P[j] @ A[a] @ st.P[k].T)
                 assert H[a, j, k] == pytest.approx(expected, rel=1e-10)
+
+
+def test_images_are_stored_once_transposed_and_contiguous():
+    data, _, (X, Y, actions) = _problem(8, n_per=10)
+    assert data.ZT.flags.c_contiguous and data.ZT.shape == (X.shape[1], 2 * X.shape[0])
+    order = np.argsort(actions, kind='stable')
+    np.testing.assert_allclose(data.X, X[order])
+    np.testing.assert_allclose(data.Y, Y[order])
+    np.testing.assert_allclose(data.Z, np.vstack([X[order], Y[order]]) - data.mean)
