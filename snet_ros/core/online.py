@@ -506,15 +506,37 @@ class OnlineSNet(PredictorMixin):
         return (self._buf_x[slots], self._buf_y[slots], self._buf_a[slots],
                 self._weights(self._buf_t[slots]))
 
-    def _update_S(self):
-        """L-BFGS-B on S over the weighted buffer, then refresh the statistics from it."""
+    def refine(self, n_rounds=1):
+        """Spend idle time on the buffer: ``n_rounds`` joint L-BFGS-B rounds, no new data.
+
+        Between triplets (500 ms apart at 2 Hz, against a few ms per :meth:`partial_fit`) the
+        learner can keep descending the forgotten loss of the triplets it already holds: each
+        round is ``s_steps`` iterations of the batch solver's joint step on S, M and P over the
+        weighted buffer. With ``forgetting=1`` and a buffer holding a whole training set this is
+        the batch objective, so rounds carry a streamed model to the batch plateau.
+
+        Returns
+        -------
+        self
+        """
+        check_is_fitted(self, 'S_', 'OnlineSNet.refine')
+        if not isinstance(n_rounds, (int, np.integer)) or n_rounds < 0:
+            msg = f'OnlineSNet.refine: n_rounds must be a nonnegative integer, got {n_rounds!r}'
+            raise ValueError(msg)
+        for _ in range(int(n_rounds)):
+            self._update_S(block='joint')
+        return self
+
+    def _update_S(self, block=None):
+        """L-BFGS-B on S (or all blocks) over the weighted buffer, then refresh the statistics."""
+        block = block or self.s_block
         t0 = time.perf_counter()
         X, Y, acts, w = self.buffer_data()
         root = np.sqrt(w)[:, None]
         # float32 image products as in SNet.fit (about twice as fast; reductions stay float64)
         data = _solver.prepare_data(X * root, Y * root, acts, self.n_actions_, dtype=np.float32)
         state = _solver.SolverState(self.S_.copy(), self.M_.copy(), self.P_.copy())
-        if self.s_block == 'joint':
+        if block == 'joint':
             loss = _solver.minimise_joint(state, data, int(self.s_steps))
             _solver.gauge_M(state.M, state.P, self._m_norm())
         else:

@@ -50,7 +50,7 @@ FULL = {
                    'n_offline_per_action': 37, 'offline_max_iter': 400,
                    'n_test_per_action': 5, 'retrain_every': 500, 'retrain_window': 3000,
                    'retrain_max_iter': 60},
-    'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400},
+    'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400, 'refine_rounds': 60},
 }
 #: ``--quick``: a smoke run of the same pipeline (about a minute).
 QUICK = {
@@ -58,7 +58,7 @@ QUICK = {
                    'n_offline_per_action': 12, 'offline_max_iter': 60,
                    'n_test_per_action': 3, 'retrain_every': 400, 'retrain_window': 1000,
                    'retrain_max_iter': 15, 'online_params': {'buffer_size': 1000}},
-    'plateau': {'n_per_action': 8, 'passes': 3, 'batch_max_iter': 60},
+    'plateau': {'n_per_action': 8, 'passes': 3, 'batch_max_iter': 60, 'refine_rounds': 10},
 }
 
 
@@ -303,20 +303,24 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
 
 def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_sensors=9,
                       n_motors=9, n_per_action=25, passes=6, batch_max_iter=400, batch_size=20,
-                      batch_solvers=('fast', 'alternating'), online_params=None, seed=0,
-                      progress=None):
+                      batch_solvers=('fast', 'alternating'), online_params=None,
+                      refine_rounds=0, refine_tol=1e-4, seed=0, progress=None):
     """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
     times, against the batch solver's plateau on the same data.
 
     The batch model is fitted with early stopping on a validation set, once per solver in
     ``batch_solvers``, and the lowest test RMSE is the plateau; all are scored on a test set.
     The online model starts from scratch (same seed) and gets the training set in mini-batches
-    of ``batch_size`` (one P/M step per call, an S step every ``s_every`` triplets).
+    of ``batch_size`` (one P/M step per call, an S step every ``s_every`` triplets). Then it
+    spends up to ``refine_rounds`` idle-time rounds (:meth:`OnlineSNet.refine`) on its buffer,
+    stopping once a round improves the buffer RMSE by less than a relative ``refine_tol``.
 
     Returns
     -------
     dict
-        ``batch_rmse``, ``online_rmse`` (per pass), ``gap`` (``online / batch - 1`` per pass).
+        ``batch_rmse``, ``online_rmse`` (per pass), ``gap`` (``online / batch - 1`` per pass),
+        ``refined_rmse`` and ``refined_gap`` after the refinement rounds (None without any),
+        ``n_refine_rounds``.
     """
     say = progress or (lambda msg: _LOG.info('%s', msg))
     rng = np.random.default_rng(seed)
@@ -351,13 +355,29 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
         per_pass.append(online.rmse(*args))
         say(f'plateau: online pass {k + 1}: {per_pass[-1]:.4f} '
             f'({per_pass[-1] / batch_rmse - 1:+.1%} vs batch)')
+    online_s = time.perf_counter() - t0
+    rounds, last = 0, math.inf
+    while rounds < refine_rounds:
+        online.refine()
+        rounds += 1
+        current = online.history_[-1]['buffer_rmse']
+        if current > last * (1.0 - refine_tol):
+            break
+        last = current
+    refined = float(online.rmse(*args)) if rounds else None
+    if rounds:
+        say(f'plateau: after {rounds} idle-time refinement rounds: {refined:.4f} '
+            f'({refined / batch_rmse - 1:+.1%} vs batch)')
     return {'config': {'env': _label(env), 'n_per_action': n_per_action, 'passes': passes,
                        'batch_size': batch_size, 'online_params': online.get_params(),
                        'seed': seed},
             'batch_rmse': float(batch_rmse), 'batch_runs': batch_runs,
             'online_rmse': [float(v) for v in per_pass],
-            'online_s': float(time.perf_counter() - t0),
-            'gap': [float(v / batch_rmse - 1.0) for v in per_pass]}
+            'online_s': float(online_s),
+            'gap': [float(v / batch_rmse - 1.0) for v in per_pass],
+            'refined_rmse': refined, 'n_refine_rounds': rounds,
+            'refine_s': float(time.perf_counter() - t0 - online_s),
+            'refined_gap': None if refined is None else float(refined / batch_rmse - 1.0)}
 
 
 def _label(spec):
@@ -418,6 +438,10 @@ def format_report(res, plateau=None):
                     f"vs best batch plateau {plateau['batch_rmse']:.4f} "
                     f"({plateau['gap'][-1]:+.1%});"
                     ' per pass: ' + ', '.join(f'{g:+.1%}' for g in plateau['gap']))
+        if plateau.get('refined_rmse') is not None:
+            rows.append(f"honesty: then {plateau['n_refine_rounds']} idle-time refinement "
+                        f"rounds on the buffer ({plateau['refine_s']:.0f} s): "
+                        f"{plateau['refined_rmse']:.4f} ({plateau['refined_gap']:+.1%})")
     return '\n'.join(rows)
 
 

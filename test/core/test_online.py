@@ -242,3 +242,20 @@ def test_joint_periodic_step_also_moves_m_and_p_and_keeps_the_gauge(stream, test
     assert np.linalg.norm(model.S_) == pytest.approx(np.sqrt(4))
     assert np.linalg.norm(model.M_) == pytest.approx(np.sqrt(81))
     assert model.rmse(test_set.I0, test_set.I1, test_set.actions) < 0.25
+
+
+def test_refine_descends_the_buffer_loss_without_taking_data():
+    rng = np.random.default_rng(0)
+    env = make_environment('texture', size=128, random_state=0)
+    data = make_triplets(env, 'xy', 4, (7, 7), rng)
+    online = OnlineSNet(4, 4, n_actions=81, forgetting=1.0, buffer_size=400, warmup=0,
+                        s_steps=5)
+    online.partial_fit(data.I0, data.I1, data.actions)
+    seen, before = online.n_seen_, online.rmse(data.I0, data.I1, data.actions)
+    online.refine(3)
+    after = online.rmse(data.I0, data.I1, data.actions)
+    assert online.n_seen_ == seen and after < before
+    rmses = [h['buffer_rmse'] for h in online.history_[-3:]]
+    assert rmses == sorted(rmses, reverse=True)
+    with pytest.raises(ValueError, match='n_rounds'):
+        online.refine(-1)

@@ -14,7 +14,7 @@ TINY = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4, '
         'online_params': {'forgetting': 0.99, 'warmup': 50, 's_every': 10, 's_steps': 3}}
 TINY_PLATEAU = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4,
                 'n_per_action': 3, 'passes': 2, 'batch_max_iter': 4, 'batch_size': 27,
-                'batch_solvers': ('fast',)}
+                'batch_solvers': ('fast',), 'refine_rounds': 3}
 
 
 @pytest.fixture(scope='module')
@@ -75,6 +75,8 @@ def test_plateau_check_reports_the_gap_per_pass():
     assert len(res['online_rmse']) == len(res['gap']) == 2
     assert res['config']['online_params']['forgetting'] == 1.0
     assert res['gap'][-1] == pytest.approx(res['online_rmse'][-1] / res['batch_rmse'] - 1)
+    assert 1 <= res['n_refine_rounds'] <= 3
+    assert res['refined_gap'] == pytest.approx(res['refined_rmse'] / res['batch_rmse'] - 1)
 
 
 def test_main_prints_the_table_and_writes_json(tmp_path, monkeypatch, capsys):
@@ -84,7 +86,7 @@ def test_main_prints_the_table_and_writes_json(tmp_path, monkeypatch, capsys):
     assert adaptation.main(['--quick', '--json', str(out)]) == 0
     printed = capsys.readouterr().out
     assert 'texture -> dstripes' in printed and 'periodic batch' in printed
-    assert '<- switch' in printed and 'honesty' in printed
+    assert '<- switch' in printed and 'honesty' in printed and 'refinement rounds' in printed
     data = json.loads(out.read_text())
     assert set(data) == {'adaptation', 'plateau'}
     assert data['adaptation']['config']['seed'] == 0
