@@ -49,7 +49,7 @@ FULL = {
     'adaptation': {'n_before': 1000, 'n_after': 4000, 'eval_every': 100,
                    'n_offline_per_action': 37, 'offline_max_iter': 400,
                    'n_test_per_action': 5, 'retrain_every': 500, 'retrain_window': 3000,
-                   'retrain_max_iter': 60},
+                   'retrain_max_iter': 60, 'refine_every': 10},
     'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400, 'refine_rounds': 60},
 }
 #: ``--quick``: a smoke run of the same pipeline (about a minute).
@@ -57,7 +57,8 @@ QUICK = {
     'adaptation': {'n_before': 200, 'n_after': 1200, 'eval_every': 100,
                    'n_offline_per_action': 12, 'offline_max_iter': 60,
                    'n_test_per_action': 3, 'retrain_every': 400, 'retrain_window': 1000,
-                   'retrain_max_iter': 15, 'online_params': {'buffer_size': 1000}},
+                   'retrain_max_iter': 15, 'online_params': {'buffer_size': 1000},
+                   'refine_every': 10},
     'plateau': {'n_per_action': 8, 'passes': 3, 'batch_max_iter': 60, 'refine_rounds': 10},
 }
 
@@ -133,7 +134,8 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    n_offline_per_action=37, offline_max_iter=400, n_test_per_action=5,
                    retrain_every=500, retrain_window=3000, retrain_max_iter=60,
                    retrain_solver='fast', offline_solvers=('fast', 'alternating'),
-                   warm_max_iter=150, online_params=None, tolerance=0.10, seed=0, progress=None):
+                   warm_max_iter=150, online_params=None, refine_every=0, tolerance=0.10,
+                   seed=0, progress=None):
     """Stream A then B to an online and a periodically retrained SNet; see the module docstring.
 
     Parameters
@@ -162,14 +164,19 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         None skips it.
     online_params : dict, optional
         Extra :class:`OnlineSNet` arguments (``buffer_size`` defaults to ``retrain_window``).
+    refine_every : int, default=0
+        If positive, a third learner is the online one plus one idle-time
+        :meth:`OnlineSNet.refine` round after every ``refine_every`` triplets (at 2 Hz the
+        learner is idle ~490 ms of every 500).
     progress : callable, optional
         Called with progress strings.
 
     Returns
     -------
     dict
-        JSON-friendly results: ``config``, ``reference``, ``online`` and ``batch`` (each with
-        ``curve``, ``recovery``, ``final_rmse``, ``learn_s``), and the update latencies.
+        JSON-friendly results: ``config``, ``reference``, ``online``, ``online_refine`` (None
+        without ``refine_every``) and ``batch`` (each with ``curve``, ``recovery``,
+        ``final_rmse``, ``learn_s``), and the update latencies.
     """
     say = progress or (lambda msg: _LOG.info('%s', msg))
     rng = np.random.default_rng(seed)
@@ -229,24 +236,34 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         return model.rmse(test.I0, test.I1, test.actions)
 
     train_a = offline[0][0]
-    # -- online -----------------------------------------------------------------------------------
+    # -- online (and online with idle-time refinement) ------------------------------------------
     params = {'buffer_size': retrain_window, **(online_params or {})}
-    online = OnlineSNet.from_batch(model_a, train_a.I0, train_a.I1, train_a.actions, **params)
-    curve_on, update_ms = [], []
-    t_learn = 0.0
-    for t in range(n_total + 1):
-        if t in eval_at:
-            curve_on.append((t, score(online, t)))
-        if t == n_total:
-            break
-        t0 = time.perf_counter()
-        online.partial_fit(X[t], Y[t], int(acts[t]))
-        dt = time.perf_counter() - t0
-        t_learn += dt
-        update_ms.append(1e3 * dt)
-        if (t + 1) % 1000 == 0:
-            say(f'online: {t + 1} triplets, test RMSE {score(online, t + 1):.4f}')
-    online_s = t_learn
+
+    def stream_online(every):
+        learner = OnlineSNet.from_batch(model_a, train_a.I0, train_a.I1, train_a.actions,
+                                        **params)
+        curve, update_ms, refine_ms, t_learn = [], [], [], 0.0
+        for t in range(n_total + 1):
+            if t in eval_at:
+                curve.append((t, score(learner, t)))
+            if t == n_total:
+                break
+            t0 = time.perf_counter()
+            learner.partial_fit(X[t], Y[t], int(acts[t]))
+            dt = time.perf_counter() - t0
+            update_ms.append(1e3 * dt)
+            if every and (t + 1) % every == 0:
+                t1 = time.perf_counter()
+                learner.refine()
+                refine_ms.append(1e3 * (time.perf_counter() - t1))
+            t_learn += time.perf_counter() - t0
+            if (t + 1) % 1000 == 0:
+                say(f'online{" + refine" if every else ""}: {t + 1} triplets, test RMSE '
+                    f'{score(learner, t + 1):.4f}')
+        return learner, curve, update_ms, refine_ms, t_learn
+
+    online, curve_on, update_ms, _, online_s = stream_online(0)
+    refined = stream_online(refine_every) if refine_every else None
 
     # -- periodic batch retraining ----------------------------------------------------------------
     window = deque(zip(train_a.I0, train_a.I1, train_a.actions), maxlen=retrain_window)
@@ -287,7 +304,7 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    'retrain_max_iter': retrain_max_iter, 'retrain_solver': retrain_solver,
                    'offline_solvers': list(offline_solvers),
                    'online_params': online.get_params(),
-                   'tolerance': tolerance, 'seed': seed},
+                   'refine_every': refine_every, 'tolerance': tolerance, 'seed': seed},
         'reference': {'offline_a_rmse': float(ref_rmse[0]), 'offline_b_rmse': float(ref_rmse[1]),
                       'offline_fit_s': [float(v) for v in fit_s], 'offline_runs': offline_runs,
                       'warm_runs': warm_runs,
@@ -296,6 +313,10 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
                    'update_ms': {'p50': float(np.percentile(ms, 50)),
                                  'p99': float(np.percentile(ms, 99)), 'max': float(ms.max())},
                    'memory_bytes': online.memory_bytes()},
+        'online_refine': None if refined is None else {
+            **summary(refined[1], refined[4]),
+            'refine_ms': {'p50': float(np.percentile(refined[3], 50)),
+                          'p99': float(np.percentile(refined[3], 99))} if refined[3] else None},
         'batch': {**summary(curve_b, sum(retrain_s)),
                   'retrain_s': [float(v) for v in retrain_s]},
     }
@@ -409,13 +430,16 @@ def format_report(res, plateau=None):
                         for r in ref['warm_runs']))
     rows.append(f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
                 f"{'learn s':>9}")
-    for name, label in (('online', 'online'), ('batch', 'periodic batch')):
+    learners = [('online', 'online'), ('batch', 'periodic batch')]
+    if res.get('online_refine'):
+        learners.insert(1, ('online_refine', 'online + refine'))
+    for name, label in learners:
         r = res[name]
         rows.append(f"{label:<16}{_fmt_t(r['recovery']['first'], c['n_after']):>8}"
                     f"{_fmt_t(r['recovery']['settled'], c['n_after']):>9}"
                     f"{r['rmse_before_switch']:>9.4f}{r['final_rmse']:>9.4f}"
                     f"{r['learn_s']:>9.1f}")
-    for name, label in (('online', 'online'), ('batch', 'periodic batch')):
+    for name, label in learners:
         rows.append(f'{label} within ' + ', '.join(
             f"{float(tol):.0%}: first {_fmt_t(r['first'], c['n_after'])}, settled "
             f"{_fmt_t(r['settled'], c['n_after'])}"
@@ -427,10 +451,19 @@ def format_report(res, plateau=None):
                 f"{p['s_steps']}; update p50 {u['p50']:.1f} ms, p99 {u['p99']:.1f} ms; batch: "
                 f"refit every {c['retrain_every']} on the last {c['retrain_window']}, "
                 f"{c['retrain_max_iter']} iterations, solver {c['retrain_solver']!r})")
-    rows.append(f"{'t':>6}{'online':>9}{'batch':>9}")
-    for (t, r_on), (_, r_b) in zip(res['online']['curve'], res['batch']['curve']):
+    curves = [res[name]['curve'] for name, _ in learners]
+    rows.append(f"{'t':>6}" + ''.join(f'{label.split()[-1] if name == "batch" else label:>17}'
+                                      for name, label in learners))
+    for points in zip(*curves):
+        t = points[0][0]
         mark = ' <- switch' if t == c['n_before'] else ''
-        rows.append(f'{t:>6}{r_on:>9.4f}{r_b:>9.4f}{mark}')
+        rows.append(f'{t:>6}' + ''.join(f'{r:>17.4f}' for _, r in points) + mark)
+    if res.get('online_refine'):
+        r = res['online_refine']
+        timing = (f"; a round p50 {r['refine_ms']['p50']:.0f} ms, p99 "
+                  f"{r['refine_ms']['p99']:.0f} ms" if r['refine_ms'] else '')
+        rows.append(f"(online + refine: one OnlineSNet.refine round after every "
+                    f"{c['refine_every']} triplets{timing})")
     if plateau is not None:
         pc = plateau['config']
         rows.append(f"honesty: online (forgetting 1, buffer = all {pc['n_per_action']}x81 "
@@ -456,15 +489,21 @@ def main(args=None):
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--retrain-solver', default='fast',
                         help="SNet solver of the periodic batch learner (default 'fast')")
+    parser.add_argument('--refine-every', type=int, default=None,
+                        help='triplets between idle-time refine rounds of the third learner '
+                             '(0: no third learner; default 10)')
     parser.add_argument('--no-plateau', action='store_true', help='skip the honesty check')
     opts = parser.parse_args(args)
     settings = QUICK if opts.quick else FULL
+    adaptation_settings = dict(settings['adaptation'])
+    if opts.refine_every is not None:
+        adaptation_settings['refine_every'] = opts.refine_every
 
     def progress(msg):
         print(msg, file=sys.stderr, flush=True)
 
     res = run_adaptation(opts.env_a, opts.env_b, seed=opts.seed, progress=progress,
-                         retrain_solver=opts.retrain_solver, **settings['adaptation'])
+                         retrain_solver=opts.retrain_solver, **adaptation_settings)
     plateau = None
     if not opts.no_plateau:
         plateau = run_plateau_check(opts.env_a, seed=opts.seed, progress=progress,

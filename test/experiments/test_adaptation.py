@@ -11,7 +11,8 @@ TINY = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4, '
         'n_after': 300, 'eval_every': 50, 'n_offline_per_action': 3, 'offline_max_iter': 4,
         'n_test_per_action': 2, 'retrain_every': 150, 'retrain_window': 300,
         'retrain_max_iter': 2, 'offline_solvers': ('fast',), 'warm_max_iter': 3,
-        'online_params': {'forgetting': 0.99, 'warmup': 50, 's_every': 10, 's_steps': 3}}
+        'online_params': {'forgetting': 0.99, 'warmup': 50, 's_every': 10, 's_steps': 3},
+        'refine_every': 20}
 TINY_PLATEAU = {'env_size': 96, 'retina_shape': (7, 7), 'n_sensors': 4, 'n_motors': 4,
                 'n_per_action': 3, 'passes': 2, 'batch_max_iter': 4, 'batch_size': 27,
                 'batch_solvers': ('fast',), 'refine_rounds': 3}
@@ -51,6 +52,18 @@ def test_both_learners_are_evaluated_on_the_same_schedule(result):
 def test_online_learning_lowers_the_error_after_the_switch(result):
     curve = dict((t, r) for t, r in result['online']['curve'])
     assert curve[400] < 0.8 * curve[100]
+
+
+def test_idle_time_refinement_is_a_third_learner_on_the_same_stream(result):
+    refined, online = result['online_refine'], result['online']
+    assert [t for t, _ in refined['curve']] == [t for t, _ in online['curve']]
+    assert refined['curve'][0] == online['curve'][0]         # the same start
+    assert refined['curve'] != online['curve']               # the rounds changed the model
+    assert refined['refine_ms']['p50'] > 0
+    assert refined['learn_s'] > online['learn_s']
+    without = run_adaptation('texture', 'dstripes', seed=0, **{**TINY, 'refine_every': 0})
+    assert without['online_refine'] is None
+    assert without['online']['curve'] == online['curve']
 
 
 def test_same_seed_gives_the_same_curves(result):
