@@ -13,8 +13,9 @@ evaluation of the joint solver (median of repeats), split into the two image pro
 (per-action code products and P/M gradients, ``O(n ns^2 + Nm nm ns^2)``), and the P/M-block
 set-up of one outer iteration (Lipschitz constants, M Hessians: ``O(Nm nm ns^3)``). Each sweep
 varies one of ``Ns``, ``n_sensors`` and the number of triplets; the fitted growth exponent is
-the least-squares slope of log(time) on log(size). ``--plateau`` also fits SNet on each ``Ns``
-and reports the time to within 1% of its best validation RMSE (slow).
+the least-squares slope of log(time) on log(size). ``--plateau`` also fits SNet along the same
+three axes and reports the time per iteration and to within 1% of the best validation RMSE,
+with their growth exponents (slow).
 
 ``--threads`` times a short 32x32 / 36 RF / 16 MF fit twice in one process, with scipy's own
 OpenBLAS pinned to one thread during the solves (the default, :mod:`snet_ros.core._threads`) and
@@ -93,23 +94,42 @@ def sweep(name, key, rows):
     print(f'growth exponents in {key}: {parts}')
 
 
-def plateau_times(env, sides, n_per):
-    print('\ntime to plateau (SNet defaults, 9 RFs, 9 MFs)')
-    print(f'{"Ns":>6}{"best val":>10}{"t->1%":>9}{"iters":>7}{"total s":>9}{"s/iter":>8}')
-    for side in sides:
-        train, val, _ = make_splits(env, 'xy', n_per, retina_shape=(side, side), random_state=0)
-        curve = []
-        model = SNet(random_state=0, max_iter=60)
-        with warnings.catch_warnings():
-            warnings.simplefilter('ignore', ConvergenceWarning)
-            start = time.perf_counter()
-            model.fit(*train.as_fit_args(), validation=val.as_fit_args(),
-                      callback=lambda r: curve.append((r['time_s'], r['val_rmse'])))
-            total = time.perf_counter() - start
-        best = min(v for _, v in curve)
-        hit = next(t for t, v in curve if v <= 1.01 * best)
-        print(f'{side * side:>6}{best:>10.5f}{hit:>9.2f}{model.n_iter_:>7}{total:>9.2f}'
-              f'{total / model.n_iter_:>8.3f}')
+def plateau_row(env, side, ns, n_per):
+    """Fit SNet (defaults, 9 MFs) and time it to within 1% of its best validation RMSE."""
+    train, val, _ = make_splits(env, 'xy', n_per, retina_shape=(side, side), random_state=0)
+    model, curve, total = _fit_curve(train, val, ns, 9, max_iter=150)
+    best = min(v for _, v in curve)
+    hit = next(t for t, v in curve if v <= 1.01 * best)
+    return {'Ns': side * side, 'ns': ns, 'n': train.I0.shape[0], 'best': best, 'hit': hit,
+            'iters': model.n_iter_, 'total': total, 'per_iter': total / model.n_iter_}
+
+
+def plateau_sweep(name, key, rows):
+    print(f'\ntime to plateau over {name} (SNet defaults, 9 MFs)')
+    head = (f'{"Ns":>6}{"ns":>5}{"n":>7}{"best val":>10}{"t->1% s":>9}{"iters":>7}'
+            f'{"total s":>9}{"s/iter":>8}')
+    print(head)
+    print('-' * len(head))
+    for r in rows:
+        print(f'{r["Ns"]:>6}{r["ns"]:>5}{r["n"]:>7}{r["best"]:>10.5f}{r["hit"]:>9.2f}'
+              f'{r["iters"]:>7}{r["total"]:>9.2f}{r["per_iter"]:>8.3f}')
+    x = [r[key] for r in rows]
+    if len(set(x)) >= 2:
+        print(f'growth exponents in {key}: time to 1% '
+              f'{_slope(x, [r["hit"] for r in rows]):.2f}, per iteration '
+              f'{_slope(x, [r["per_iter"] for r in rows]):.2f}')
+
+
+def plateau_times(env, quick):
+    """Time to plateau against Ns, n_sensors and the number of triplets."""
+    if quick:
+        sides, sensors, n_pers, n_base = (9, 15), (4, 9), (10, 20), 20
+    else:
+        sides, sensors, n_pers, n_base = (9, 15, 23, 32), (4, 9, 16, 36), (25, 50, 100, 200), 100
+    plateau_sweep(f'Ns (ns=9, {n_base} per action)', 'Ns',
+                  [plateau_row(env, side, 9, n_base) for side in sides])
+    plateau_sweep('n_sensors (Ns=225)', 'ns', [plateau_row(env, 15, ns, n_base) for ns in sensors])
+    plateau_sweep('triplets (Ns=225, ns=9)', 'n', [plateau_row(env, 15, 9, k) for k in n_pers])
 
 
 def _fit_curve(train, val, ns, nm, budget_s=None, max_iter=500):
@@ -203,7 +223,7 @@ def main(args=None):
         big = measure(env, 64, 100, 25, 100, 2)
         sweep('the 64x64 / 100 RF / 25 MF problem', 'Ns', [big])
     if opts.plateau:
-        plateau_times(env, (9, 15) if opts.quick else (9, 15, 23, 32), 20 if opts.quick else 100)
+        plateau_times(env, opts.quick)
     return 0
 
 

@@ -173,6 +173,7 @@ class SolverSettings:
     # do not, and once the fields have formed the joint steps converge ~2x faster.
     alternating_start: int = 0
     start_s_steps: int = 10
+    maxcor: int = 30            # L-BFGS memory of the joint solver (see minimise_joint)
 
 
 @dataclass
@@ -575,7 +576,9 @@ def minimise_joint(state, data, n_steps, maxcor=30):
     (the norms of S and M double over 500 iterations, spoiling the scaling), so the run is
     restarted after ``n_steps`` iterations, after the caller renormalises. The strong-Wolfe line
     search of L-BFGS-B makes every accepted step a descent step. ``maxcor`` pairs of memory: 30
-    beat 10 by a few percent of evaluations and cost nothing next to the image products.
+    beat 10 by a few percent of evaluations on ExpXY at 15x15, where they cost nothing next to
+    the image products; ``setulb``'s work grows with ``maxcor`` times the parameter count, and at
+    32x32 / 36 / 16 (59k parameters) 10 pairs reached 1% of the plateau ~15% sooner.
     """
     from scipy.optimize import Bounds, minimize
     (cS, cM, cP), first = _block_scales(state, data)
@@ -672,7 +675,7 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T
         else:
-            loss = minimise_joint(state, data, settings.s_steps)
+            loss = minimise_joint(state, data, settings.s_steps, settings.maxcor)
             _normalise_M(state, settings.m_norm)
             _normalise_S(state, settings.s_norm)
 

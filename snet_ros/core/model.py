@@ -18,12 +18,16 @@ _LOG = logging.getLogger(__name__)
 _KIND = 'snet_ros.SNet'
 # Default iterations per outer iteration of each solver (see ``s_steps``).
 _S_STEPS = {'fast': 40, 'alternating': 10, 'plain': 1}
-# Above this many parameters the joint solver restarts L-BFGS-B less often (s_steps 100): each
-# restart costs scipy O(n_params) of Python bound handling (0.7 s at 59k parameters, 5.2 s at
-# 662k), and on 32x32 / 36 RFs / 16 MFs 100 steps reached 1% of the plateau in 61 s against
-# 78 s for 40 (and 79 s for 200). At 15x15 / 9 / 9 (3.5k) 40 was faster (3.1 s against 3.9 s).
+# Above this many parameters the joint solver restarts L-BFGS-B less often (s_steps 100) and
+# keeps less curvature memory (maxcor 10): each restart costs scipy O(n_params) of Python bound
+# handling (0.7 s at 59k parameters, 5.2 s at 662k) and each step O(maxcor n_params). On 32x32 /
+# 36 RFs / 16 MFs (59k), 100 steps reached 1% of the plateau in 61 s against 78 s for 40 (79 s
+# for 200), and maxcor 10 then in 51 s. At 15x15 / 9 / 9 (3.5k) 40 steps were faster (3.1 s
+# against 3.9 s) and maxcor 30 needed a few percent fewer evaluations than 10.
 _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
+_MAXCOR = 30
+_MAXCOR_LARGE = 10
 _VERSION = 1
 
 
@@ -62,7 +66,8 @@ class SNet(PredictorMixin):
         Per iteration: bound-constrained L-BFGS iterations on S, M and P jointly with
         ``solver='fast'`` (default 40, or 100 from 20 000 parameters up; between iterations S
         and M are renormalised and L-BFGS restarts, and 10 restarts too often: 2x slower on
-        ExpXY, while each restart costs scipy time in proportion to the parameters), on S
+        ExpXY, while each restart costs scipy time in proportion to the parameters; from 20 000
+        parameters up the joint L-BFGS-B also keeps 10 curvature pairs instead of 30), on S
         alone with
         ``'alternating'`` (default 10), and line-searched projected gradient steps on S with
         ``'plain'`` (always 1).
@@ -176,7 +181,8 @@ class SNet(PredictorMixin):
         default = _S_STEPS[self.solver]
         n_params = (self.n_sensors * n_pixels + n_actions * self.n_motors
                     + self.n_motors * self.n_sensors ** 2)
-        if self.solver == 'fast' and n_params >= _LARGE_PROBLEM:
+        large = n_params >= _LARGE_PROBLEM
+        if self.solver == 'fast' and large:
             default = _S_STEPS_LARGE
         s_steps = 1 if plain else int(self.s_steps or default)
         return _solver.SolverSettings(
@@ -186,7 +192,7 @@ class SNet(PredictorMixin):
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
             alternating=self.solver == 'alternating',
             alternating_start=int(self.alternating_start) if self.solver == 'fast' else 0,
-            start_s_steps=_S_STEPS['alternating'])
+            start_s_steps=_S_STEPS['alternating'], maxcor=_MAXCOR_LARGE if large else _MAXCOR)
 
     # -- fitting ----------------------------------------------------------------------------------
 

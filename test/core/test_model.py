@@ -214,5 +214,6 @@ def test_large_problems_restart_the_joint_solver_less_often():
     small = SNet(9, 9)._settings(81, 225)            # 3.5k parameters
     large = SNet(36, 16)._settings(81, 1024)         # 59k parameters
     assert small.s_steps == 40 and large.s_steps == 100
+    assert small.maxcor == 30 and large.maxcor == 10
     assert SNet(36, 16, s_steps=7)._settings(81, 1024).s_steps == 7
     assert SNet(36, 16, solver='alternating')._settings(81, 1024).s_steps == 10
