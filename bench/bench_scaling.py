@@ -155,7 +155,8 @@ def threads_ratio(env, side=32, ns=36, nm=16, n_iter=3):
             times[label] = _fit_curve(train, val, ns, nm, max_iter=n_iter)[2]
     finally:
         _solver.scipy_blas_single_threaded = pinned
-    print(f'\nscipy BLAS during the solves ({side}x{side}, {ns} RFs, {nm} MFs, {n_iter} iterations)')
+    print(f'\nscipy BLAS during the solves ({side}x{side}, {ns} RFs, {nm} MFs, '
+          f'{n_iter} iterations)')
     print(f'unpinned {times["unpinned"]:.2f} s, pinned {times["pinned"]:.2f} s, '
           f'ratio {times["unpinned"] / times["pinned"]:.2f}x')
 
@@ -185,7 +186,8 @@ def target_run(env, side, budget=None):
           f'{hit:.1f} s; test {model.rmse(*test.as_fit_args()):.5f}; {model.n_iter_} '
           f'iterations in {total:.1f} s; stopped by '
           f'{"the budget" if total >= budget else "the stopping rule"}')
-    print(f'peak resident memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB')
+    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f'peak resident memory {peak_mb:.0f} MB')
 
 
 def main(args=None):
@@ -205,7 +207,8 @@ def main(args=None):
         threads_ratio(make_environment('texture', random_state=0))
         return 0
     if opts.target:
-        target_run(get_environment(opts.environment, random_state=0), opts.target, opts.budget)
+        env = get_environment(opts.environment, random_state=0)
+        target_run(env, opts.target, opts.budget)
         return 0
     env = make_environment('texture', random_state=0)
     if opts.quick:

@@ -38,6 +38,8 @@ learner:
     online_s_every: 50
     # online: L-BFGS-B iterations per S step
     online_s_steps: 10
+    # online: triplets between idle-time refine rounds (joint steps on the buffer in the worker; 0: none)
+    online_refine_every: 10
     # online: most triplets waiting for the worker (oldest dropped)
     max_pending: 200
     # online: checkpoint after this many updated triplets

@@ -29,8 +29,11 @@ Requests (``{'op': ..., 'id': int, ...}``) and replies (``{'op': ..., 'id': int,
     Reply: ``state`` (see below) or ``model=None`` when it starts from scratch.
 ``partial_fit``
     ``i0, i1`` (n, Ns), ``action`` (n,), ``motion`` (n, 4): one triplet or a mini-batch;
-    ``n_actions``, the action count announced so far (sizes a model made from scratch).
-    Reply: ``state``, ``update_ms`` (wall time of the ``partial_fit`` call) and ``n``.
+    ``n_actions``, the action count announced so far (sizes a model made from scratch);
+    ``refine_every``: once that many triplets have been learnt since the last refine round
+    (0: never), one :meth:`OnlineSNet.refine` round follows the update, in time the worker
+    would otherwise spend idle. Reply: ``state``, ``update_ms`` (wall time of the
+    ``partial_fit`` call), ``refine_ms`` (of the round, or None) and ``n``.
 ``save``
     ``path``: :meth:`OnlineSNet.save` (atomic). Reply: ``message``.
 ``reset``
@@ -218,6 +221,7 @@ class _Worker:
         self.parent_pid = parent_pid
         self.online = None
         self.online_params = None
+        self.since_refine = 0       # triplets learnt since the last refine round
 
     def check_parent(self, *_):
         if os.getppid() != self.parent_pid:
@@ -276,6 +280,7 @@ class _Worker:
         params = dict(req['params'])
         self.online_params = params
         self.online, source = None, 'scratch'
+        self.since_refine = 0
         path = req.get('path')
         if path and os.path.exists(path):
             try:
@@ -320,7 +325,15 @@ class _Worker:
         self.online.partial_fit(req['i0'], req['i1'], req['action'], motion=req.get('motion'))
         update_ms = 1e3 * (time.perf_counter() - tic)
         n = int(np.shape(req['action'])[0]) if np.ndim(req['action']) else 1
-        return {'state': self.state(), 'update_ms': update_ms, 'n': n}
+        refine_ms = None
+        self.since_refine += n
+        every = int(req.get('refine_every') or 0)
+        if every and self.online.ready_ and self.since_refine >= every:
+            self.since_refine = 0
+            tic = time.perf_counter()
+            self.online.refine()
+            refine_ms = 1e3 * (time.perf_counter() - tic)
+        return {'state': self.state(), 'update_ms': update_ms, 'refine_ms': refine_ms, 'n': n}
 
     def save(self, req):
         if self.online is None or getattr(self.online, 'S_', None) is None:

@@ -58,16 +58,20 @@ Training, ``mode: online``
 --------------------------
 Each triplet is predicted and published first, then sent to the worker, whose
 :class:`~snet_ros.core.online.OnlineSNet` learns from it (``partial_fit``: forgetting factor
-``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``).
-While an update runs, newer triplets wait in a bounded queue and go as one mini-batch. The
-updated S, M, P come back after every update and predict the next triplets. The model starts
-from ``model_path`` when it exists (an online checkpoint resumes exactly; a batch SNet is the
-starting point, updated once ``online_warmup`` new triplets are buffered), else from scratch,
-predicting (and scoring) once ``online_warmup`` triplets are buffered. A new action id grows
-``M`` by a row initialised from the nearest known move (``n_grown_actions`` in the status); until
-its row exists it gets the identity prediction like any unknown id. The worker checkpoints the
-online model atomically (``OnlineSNet.save``, buffer included) every ``checkpoint_every``
-triplets, on ``snet/save`` and on Ctrl-C. ``snet/train`` is refused.
+``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``). Every
+``online_refine_every`` triplets the worker follows the update with one idle-time
+:meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at 2 Hz it is
+otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
+``n_refine_rounds`` / ``refine_ms_p50`` report. While an update runs, newer triplets wait in a
+bounded queue and go as one mini-batch. The updated S, M, P come back after every update and
+predict the next triplets. The model starts from ``model_path`` when it exists (an online
+checkpoint resumes exactly; a batch SNet is the starting point, updated once ``online_warmup`` new
+triplets are buffered), else from scratch, predicting (and scoring) once ``online_warmup`` triplets
+are buffered. A new action id grows ``M`` by a row initialised from the nearest known move
+(``n_grown_actions`` in the status); until its row exists it gets the identity prediction like any
+unknown id. The worker checkpoints the online model atomically (``OnlineSNet.save``, buffer
+included) every ``checkpoint_every`` triplets, on ``snet/save`` and on Ctrl-C. ``snet/train`` is
+refused.
 """
 
 import json
@@ -129,6 +133,8 @@ PARAMS = (
           'from scratch, used)', positive),
     Param('online_s_every', 50, 'online: triplets between receptive-field (S) steps', positive),
     Param('online_s_steps', 10, 'online: L-BFGS-B iterations per S step', positive),
+    Param('online_refine_every', 10, 'online: triplets between idle-time refine rounds (joint '
+          'steps on the buffer in the worker; 0: none)', non_negative, static=False),
     Param('max_pending', 200, 'online: most triplets waiting for the worker (oldest dropped)',
           positive),
     Param('checkpoint_every', 200, 'online: checkpoint after this many updated triplets',
@@ -180,12 +186,14 @@ class LearnerNode(Node):
                        'n_since_training': 0, 'n_worker_restarts': 0}
         if self.mode == 'online':
             self.counts.update(n_updates=0, n_updated=0, n_update_failures=0,
-                               n_dropped_pending=0, n_grown_actions=0, n_checkpoints=0)
+                               n_dropped_pending=0, n_grown_actions=0, n_checkpoints=0,
+                               n_refine_rounds=0)
         self.last_training = None
         self.online_info = {}
         self.resumed = False
         self.latency_s = deque(maxlen=2000)
         self.update_ms = deque(maxlen=2000)     # worker time per partial_fit call
+        self.refine_ms = deque(maxlen=2000)     # worker time per idle-time refine round
         self.update_batch = deque(maxlen=2000)  # triplets per call
         self._generation = 0
         self._training = False
@@ -485,7 +493,8 @@ class LearnerNode(Node):
             self.worker.send('partial_fit', i0=np.stack([b[0] for b in batch]),
                              i1=np.stack([b[1] for b in batch]),
                              action=np.array([b[2] for b in batch], dtype=np.int64),
-                             motion=np.stack([b[3] for b in batch]), n_actions=n_actions)
+                             motion=np.stack([b[3] for b in batch]), n_actions=n_actions,
+                             refine_every=int(self.param('online_refine_every')))
         except WorkerError as err:
             self._in_flight = False
             self.get_logger().error(f'online update not sent: {err}', throttle_duration_sec=5.0)
@@ -510,6 +519,9 @@ class LearnerNode(Node):
                                            f'{state["n_seen"]} triplets seen)')
             else:
                 self.update_ms.append(reply['update_ms'])
+                if reply.get('refine_ms') is not None:
+                    self.refine_ms.append(reply['refine_ms'])
+                    self.counts['n_refine_rounds'] += 1
                 self.update_batch.append(int(reply.get('n', 1)))
                 self.counts['n_updates'] += 1
                 self.counts['n_updated'] += int(reply.get('n', 1))
@@ -628,6 +640,8 @@ class LearnerNode(Node):
                 ms = np.array(self.update_ms)
                 per = ms / np.maximum(np.array(self.update_batch), 1) if ms.size else ms
                 t50, t99 = _percentiles(list(per))
+                r50, r99 = _percentiles(list(self.refine_ms))
+                out.update(refine_ms_p50=r50, refine_ms_p99=r99)
                 out.update(online=dict(self.online_info), pending=len(self._pending),
                            n_buffer=min(self.online_info.get('n_seen', 0),
                                         self.buffer.maxlen),

@@ -235,6 +235,8 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
           f"per call ({status['mean_update_batch']:.2f} triplets per call)")
     assert rmse < 0.8 * patch
     assert status['update_ms_p50'] < 20.0
+    # idle-time refinement (online_refine_every, default 10) ran between updates
+    assert status['n_refine_rounds'] >= 1 and status['refine_ms_p50'] > 0
 
     # snet/save writes the online model (buffer included); a restart resumes from it.
     assert _call(listener, 'snet/save', node_procs).success
