@@ -50,7 +50,7 @@ FULL = {
                    'n_offline_per_action': 37, 'offline_max_iter': 400,
                    'n_test_per_action': 5, 'retrain_every': 500, 'retrain_window': 3000,
                    'retrain_max_iter': 60, 'refine_every': 10},
-    'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400, 'refine_rounds': 60},
+    'plateau': {'n_per_action': 25, 'passes': 6, 'batch_max_iter': 400, 'refine_rounds': 400},
 }
 #: ``--quick``: a smoke run of the same pipeline (about a minute).
 QUICK = {
@@ -325,7 +325,8 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
 def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_sensors=9,
                       n_motors=9, n_per_action=25, passes=6, batch_max_iter=400, batch_size=20,
                       batch_solvers=('fast', 'alternating'), online_params=None,
-                      refine_rounds=0, refine_tol=1e-4, seed=0, progress=None):
+                      refine_rounds=0, refine_tol=1e-4, refine_patience=5, seed=0,
+                      progress=None):
     """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
     times, against the batch solver's plateau on the same data.
 
@@ -334,7 +335,8 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
     The online model starts from scratch (same seed) and gets the training set in mini-batches
     of ``batch_size`` (one P/M step per call, an S step every ``s_every`` triplets). Then it
     spends up to ``refine_rounds`` idle-time rounds (:meth:`OnlineSNet.refine`) on its buffer,
-    stopping once a round improves the buffer RMSE by less than a relative ``refine_tol``.
+    stopping once ``refine_patience`` rounds in a row have not improved the best buffer RMSE by
+    a relative ``refine_tol`` (the batch solver's stopping rule, on the training loss).
 
     Returns
     -------
@@ -377,14 +379,15 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
         say(f'plateau: online pass {k + 1}: {per_pass[-1]:.4f} '
             f'({per_pass[-1] / batch_rmse - 1:+.1%} vs batch)')
     online_s = time.perf_counter() - t0
-    rounds, last = 0, math.inf
-    while rounds < refine_rounds:
+    rounds, best, stale = 0, math.inf, 0
+    while rounds < refine_rounds and stale < refine_patience:
         online.refine()
         rounds += 1
         current = online.history_[-1]['buffer_rmse']
-        if current > last * (1.0 - refine_tol):
-            break
-        last = current
+        if current < best * (1.0 - refine_tol):
+            best, stale = current, 0
+        else:
+            stale += 1
     refined = float(online.rmse(*args)) if rounds else None
     if rounds:
         say(f'plateau: after {rounds} idle-time refinement rounds: {refined:.4f} '
