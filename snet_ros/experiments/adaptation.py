@@ -18,7 +18,8 @@ evaluation within the target (``first``) and until the evaluation after which it
 
 A second check (``plateau``) keeps the online solver honest: with ``forgetting=1`` and a buffer
 holding the whole training set, fed that set several times, the online model should approach
-the batch solver's plateau RMSE on the same data; the gap is reported per pass.
+the batch solver's plateau RMSE on the same data; the gap is reported per pass and after
+idle-time refinement, for both periodic steps (``s_block`` 'S' and 'joint').
 
 Run: ``python -m snet_ros.experiments.adaptation [--quick] [--json OUT]``. Everything is drawn
 from ``--seed``, so a run is reproducible (up to the timings).
@@ -325,8 +326,8 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
 def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_sensors=9,
                       n_motors=9, n_per_action=25, passes=6, batch_max_iter=400, batch_size=20,
                       batch_solvers=('fast', 'alternating'), online_params=None,
-                      refine_rounds=0, refine_tol=1e-4, refine_patience=5, seed=0,
-                      progress=None):
+                      s_blocks=('S', 'joint'), refine_rounds=0, refine_tol=1e-4,
+                      refine_patience=5, seed=0, progress=None):
     """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
     times, against the batch solver's plateau on the same data.
 
@@ -341,9 +342,10 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
     Returns
     -------
     dict
-        ``batch_rmse``, ``online_rmse`` (per pass), ``gap`` (``online / batch - 1`` per pass),
-        ``refined_rmse`` and ``refined_gap`` after the refinement rounds (None without any),
-        ``n_refine_rounds``.
+        ``batch_rmse`` and ``online_runs``, one per ``s_blocks`` entry (the online learner's
+        periodic step, :class:`OnlineSNet` ``s_block``): ``online_rmse`` (per pass), ``gap``
+        (``online / batch - 1`` per pass), ``refined_rmse`` and ``refined_gap`` after the
+        refinement rounds (None without any), ``n_refine_rounds``.
     """
     say = progress or (lambda msg: _LOG.info('%s', msg))
     rng = np.random.default_rng(seed)
@@ -366,42 +368,45 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
             f"({batch.n_iter_} iterations, {batch_runs[-1]['fit_s']:.0f} s)")
     batch_rmse = min(r['test_rmse'] for r in batch_runs)
     n = train.actions.shape[0]
-    params = {'forgetting': 1.0, 'buffer_size': n, 'warmup': 0, **(online_params or {})}
-    online = OnlineSNet(n_sensors, n_motors, n_actions=81, retina_shape=shape,
-                        random_state=seed, **params)
-    per_pass = []
-    t0 = time.perf_counter()
-    for k in range(passes):
-        for lo in range(0, n, batch_size):
-            online.partial_fit(train.I0[lo:lo + batch_size], train.I1[lo:lo + batch_size],
-                               train.actions[lo:lo + batch_size])
-        per_pass.append(online.rmse(*args))
-        say(f'plateau: online pass {k + 1}: {per_pass[-1]:.4f} '
-            f'({per_pass[-1] / batch_rmse - 1:+.1%} vs batch)')
-    online_s = time.perf_counter() - t0
-    rounds, best, stale = 0, math.inf, 0
-    while rounds < refine_rounds and stale < refine_patience:
-        online.refine()
-        rounds += 1
-        current = online.history_[-1]['buffer_rmse']
-        if current < best * (1.0 - refine_tol):
-            best, stale = current, 0
-        else:
-            stale += 1
-    refined = float(online.rmse(*args)) if rounds else None
-    if rounds:
-        say(f'plateau: after {rounds} idle-time refinement rounds: {refined:.4f} '
-            f'({refined / batch_rmse - 1:+.1%} vs batch)')
+    runs = []
+    for block in s_blocks:
+        params = {'forgetting': 1.0, 'buffer_size': n, 'warmup': 0, **(online_params or {}),
+                  's_block': block}
+        online = OnlineSNet(n_sensors, n_motors, n_actions=81, retina_shape=shape,
+                            random_state=seed, **params)
+        per_pass = []
+        t0 = time.perf_counter()
+        for k in range(passes):
+            for lo in range(0, n, batch_size):
+                online.partial_fit(train.I0[lo:lo + batch_size], train.I1[lo:lo + batch_size],
+                                   train.actions[lo:lo + batch_size])
+            per_pass.append(online.rmse(*args))
+            say(f'plateau: online (s_block {block!r}) pass {k + 1}: {per_pass[-1]:.4f} '
+                f'({per_pass[-1] / batch_rmse - 1:+.1%} vs batch)')
+        online_s = time.perf_counter() - t0
+        rounds, best, stale = 0, math.inf, 0
+        while rounds < refine_rounds and stale < refine_patience:
+            online.refine()
+            rounds += 1
+            current = online.history_[-1]['buffer_rmse']
+            if current < best * (1.0 - refine_tol):
+                best, stale = current, 0
+            else:
+                stale += 1
+        refined = float(online.rmse(*args)) if rounds else None
+        if rounds:
+            say(f'plateau: online (s_block {block!r}) after {rounds} idle-time refinement '
+                f'rounds: {refined:.4f} ({refined / batch_rmse - 1:+.1%} vs batch)')
+        runs.append({'s_block': block, 'online_params': online.get_params(),
+                     'online_rmse': [float(v) for v in per_pass],
+                     'gap': [float(v / batch_rmse - 1.0) for v in per_pass],
+                     'online_s': float(online_s), 'refined_rmse': refined,
+                     'n_refine_rounds': rounds,
+                     'refine_s': float(time.perf_counter() - t0 - online_s),
+                     'refined_gap': None if refined is None else float(refined / batch_rmse - 1)})
     return {'config': {'env': _label(env), 'n_per_action': n_per_action, 'passes': passes,
-                       'batch_size': batch_size, 'online_params': online.get_params(),
-                       'seed': seed},
-            'batch_rmse': float(batch_rmse), 'batch_runs': batch_runs,
-            'online_rmse': [float(v) for v in per_pass],
-            'online_s': float(online_s),
-            'gap': [float(v / batch_rmse - 1.0) for v in per_pass],
-            'refined_rmse': refined, 'n_refine_rounds': rounds,
-            'refine_s': float(time.perf_counter() - t0 - online_s),
-            'refined_gap': None if refined is None else float(refined / batch_rmse - 1.0)}
+                       'batch_size': batch_size, 'seed': seed},
+            'batch_rmse': float(batch_rmse), 'batch_runs': batch_runs, 'online_runs': runs}
 
 
 def _label(spec):
@@ -469,15 +474,16 @@ def format_report(res, plateau=None):
                     f"{c['refine_every']} triplets{timing})")
     if plateau is not None:
         pc = plateau['config']
-        rows.append(f"honesty: online (forgetting 1, buffer = all {pc['n_per_action']}x81 "
-                    f"triplets) after {pc['passes']} passes: {plateau['online_rmse'][-1]:.4f} "
-                    f"vs best batch plateau {plateau['batch_rmse']:.4f} "
-                    f"({plateau['gap'][-1]:+.1%});"
-                    ' per pass: ' + ', '.join(f'{g:+.1%}' for g in plateau['gap']))
-        if plateau.get('refined_rmse') is not None:
-            rows.append(f"honesty: then {plateau['n_refine_rounds']} idle-time refinement "
-                        f"rounds on the buffer ({plateau['refine_s']:.0f} s): "
-                        f"{plateau['refined_rmse']:.4f} ({plateau['refined_gap']:+.1%})")
+        for run in plateau['online_runs']:
+            rows.append(f"honesty (s_block {run['s_block']!r}): online (forgetting 1, buffer = "
+                        f"all {pc['n_per_action']}x81 triplets) after {pc['passes']} passes: "
+                        f"{run['online_rmse'][-1]:.4f} vs best batch plateau "
+                        f"{plateau['batch_rmse']:.4f} ({run['gap'][-1]:+.1%}); per pass: "
+                        + ', '.join(f'{g:+.1%}' for g in run['gap']))
+            if run['refined_rmse'] is not None:
+                rows.append(f"  then {run['n_refine_rounds']} idle-time refinement rounds on "
+                            f"the buffer ({run['refine_s']:.0f} s): {run['refined_rmse']:.4f} "
+                            f"({run['refined_gap']:+.1%})")
     return '\n'.join(rows)
 
 
@@ -495,12 +501,20 @@ def main(args=None):
     parser.add_argument('--refine-every', type=int, default=None,
                         help='triplets between idle-time refine rounds of the third learner '
                              '(0: no third learner; default 10)')
+    parser.add_argument('--s-block', choices=('S', 'joint'), default=None,
+                        help="the online learners' periodic step (OnlineSNet s_block; default: "
+                             "the OnlineSNet default)")
     parser.add_argument('--no-plateau', action='store_true', help='skip the honesty check')
     opts = parser.parse_args(args)
     settings = QUICK if opts.quick else FULL
     adaptation_settings = dict(settings['adaptation'])
+    plateau_settings = dict(settings['plateau'])
     if opts.refine_every is not None:
         adaptation_settings['refine_every'] = opts.refine_every
+    if opts.s_block is not None:
+        adaptation_settings['online_params'] = {**adaptation_settings.get('online_params', {}),
+                                                's_block': opts.s_block}
+        plateau_settings['s_blocks'] = (opts.s_block,)
 
     def progress(msg):
         print(msg, file=sys.stderr, flush=True)
@@ -510,7 +524,7 @@ def main(args=None):
     plateau = None
     if not opts.no_plateau:
         plateau = run_plateau_check(opts.env_a, seed=opts.seed, progress=progress,
-                                    **settings['plateau'])
+                                    **plateau_settings)
     print(format_report(res, plateau))
     if opts.json:
         with open(opts.json, 'w') as f:

@@ -85,11 +85,14 @@ def test_the_reference_is_the_best_of_the_offline_solvers():
 
 def test_plateau_check_reports_the_gap_per_pass():
     res = run_plateau_check('texture', seed=0, **TINY_PLATEAU)
-    assert len(res['online_rmse']) == len(res['gap']) == 2
-    assert res['config']['online_params']['forgetting'] == 1.0
-    assert res['gap'][-1] == pytest.approx(res['online_rmse'][-1] / res['batch_rmse'] - 1)
-    assert 1 <= res['n_refine_rounds'] <= 3
-    assert res['refined_gap'] == pytest.approx(res['refined_rmse'] / res['batch_rmse'] - 1)
+    assert [run['s_block'] for run in res['online_runs']] == ['S', 'joint']
+    for run in res['online_runs']:
+        assert len(run['online_rmse']) == len(run['gap']) == 2
+        assert run['online_params']['forgetting'] == 1.0
+        assert run['online_params']['s_block'] == run['s_block']
+        assert run['gap'][-1] == pytest.approx(run['online_rmse'][-1] / res['batch_rmse'] - 1)
+        assert 1 <= run['n_refine_rounds'] <= 3
+        assert run['refined_gap'] == pytest.approx(run['refined_rmse'] / res['batch_rmse'] - 1)
 
 
 def test_main_prints_the_table_and_writes_json(tmp_path, monkeypatch, capsys):
