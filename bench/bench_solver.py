@@ -108,26 +108,13 @@ def _first_below(curve, level):
     return None
 
 
-def _alternating_model(**kw):
-    """An SNet whose fit runs the previous alternating scheme (P, M exact; L-BFGS-B on S)."""
-    model = SNet(s_steps=10, **kw)
-    settings = model._settings
-
-    def alternating(n_actions):
-        s = settings(n_actions)
-        s.alternating = True
-        return s
-    model._settings = alternating
-    return model
-
-
 def bench(protocol, n_per_action, retina, max_iter, plain_factor, env_name, env):
     train, val, _ = make_splits(env, protocol, n_per_action, retina_shape=retina, random_state=0)
     common = dict(n_sensors=9, n_motors=9, random_state=0, max_iter=max_iter)
     fast = _fit('fast', lambda: SNet(**common), train, val)
     plateau = fast['best']
     reach = _first_below(fast['curve'], 1.01 * plateau)
-    alt = _fit('alternating', lambda: _alternating_model(**common), train, val)
+    alt = _fit('alternating', lambda: SNet(solver='alternating', **common), train, val)
     budget = plain_factor * (reach[0] if reach else fast['total_s'])
     plain = _fit('plain', lambda: SNet(solver='plain', time_budget_s=budget, patience=10**6,
                                        **dict(common, max_iter=10**6)), train, val)

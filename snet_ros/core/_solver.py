@@ -148,8 +148,10 @@ def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
     I1 = np.asarray(I1, dtype=np.float64)
     mean = 0.5 * (I0.mean(axis=0) + I1.mean(axis=0))
     ZT = np.empty((n_pixels, 2 * n), dtype=dtype)
-    ZT[:, :n] = (I0[order] - mean).T
-    ZT[:, n:] = (I1[order] - mean).T
+    for images, cols in ((I0, slice(0, n)), (I1, slice(n, 2 * n))):
+        centred = images[order]             # one float64 temporary per half, centred in place
+        centred -= mean
+        ZT[:, cols] = centred.T
     return SolverData(ZT, mean, bounds, order, float(np.einsum('ij,ij->', I1, I1)))
 
 
