@@ -194,6 +194,8 @@ def main(args=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--quick', action='store_true', help='smoke test: small sizes')
     parser.add_argument('--plateau', action='store_true', help='also fit to the plateau')
+    parser.add_argument('--plateau-only', action='store_true',
+                        help='only the time-to-plateau sweeps')
     parser.add_argument('--threads', action='store_true',
                         help='only time scipy BLAS pinned against unpinned')
     parser.add_argument('--target', type=int, choices=sorted(TARGETS),
@@ -211,6 +213,9 @@ def main(args=None):
         target_run(env, opts.target, opts.budget)
         return 0
     env = make_environment('texture', random_state=0)
+    if opts.plateau_only:
+        plateau_times(env, opts.quick)
+        return 0
     if opts.quick:
         sides, sensors, n_pers, repeats = (9, 15), (4, 9), (10, 20), 3
     else:
