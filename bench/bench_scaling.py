@@ -76,16 +76,24 @@ def _slope(x, y):
     return float(np.polyfit(np.log(x), np.log(y), 1)[0])
 
 
-def sweep(name, key, rows):
-    print(f'\nsweep over {name}')
-    head = (f'{"Ns":>6}{"ns":>5}{"nm":>5}{"n":>7}{"eval ms":>10}{"codes":>9}{"back":>9}'
-            f'{"rest":>9}{"P/M setup":>11}')
+def _table(title, columns, rows):
+    """Print ``rows`` (dicts) under ``title``; ``columns`` are ``(header, key, width, format)``."""
+    print(f'\n{title}')
+    head = ''.join(f'{header:>{width}}' for header, _, width, _ in columns)
     print(head)
     print('-' * len(head))
     for r in rows:
-        print(f'{r["Ns"]:>6}{r["ns"]:>5}{r["nm"]:>5}{r["n"]:>7}{1e3 * r["eval"]:>10.2f}'
-              f'{1e3 * r["codes"]:>9.2f}{1e3 * r["back"]:>9.2f}{1e3 * r["rest"]:>9.2f}'
-              f'{1e3 * r["setup"]:>11.2f}')
+        print(''.join(f'{r[key]:>{width}{fmt}}' for _, key, width, fmt in columns))
+
+
+def sweep(name, key, rows):
+    ms = [{**r, **{k: 1e3 * r[k] for k in ('eval', 'codes', 'back', 'rest', 'setup')}}
+          for r in rows]
+    _table(f'sweep over {name}',
+           [('Ns', 'Ns', 6, ''), ('ns', 'ns', 5, ''), ('nm', 'nm', 5, ''), ('n', 'n', 7, ''),
+            ('eval ms', 'eval', 10, '.2f'), ('codes', 'codes', 9, '.2f'),
+            ('back', 'back', 9, '.2f'), ('rest', 'rest', 9, '.2f'),
+            ('P/M setup', 'setup', 11, '.2f')], ms)
     x = [r[key] for r in rows]
     if len(set(x)) < 2:      # one size: no growth to fit
         return
@@ -105,14 +113,11 @@ def plateau_row(env, side, ns, n_per):
 
 
 def plateau_sweep(name, key, rows):
-    print(f'\ntime to plateau over {name} (SNet defaults, 9 MFs)')
-    head = (f'{"Ns":>6}{"ns":>5}{"n":>7}{"best val":>10}{"t->1% s":>9}{"iters":>7}'
-            f'{"total s":>9}{"s/iter":>8}')
-    print(head)
-    print('-' * len(head))
-    for r in rows:
-        print(f'{r["Ns"]:>6}{r["ns"]:>5}{r["n"]:>7}{r["best"]:>10.5f}{r["hit"]:>9.2f}'
-              f'{r["iters"]:>7}{r["total"]:>9.2f}{r["per_iter"]:>8.3f}')
+    _table(f'time to plateau over {name} (SNet defaults, 9 MFs)',
+           [('Ns', 'Ns', 6, ''), ('ns', 'ns', 5, ''), ('n', 'n', 7, ''),
+            ('best val', 'best', 10, '.5f'), ('t->1% s', 'hit', 9, '.2f'),
+            ('iters', 'iters', 7, ''), ('total s', 'total', 9, '.2f'),
+            ('s/iter', 'per_iter', 8, '.3f')], rows)
     x = [r[key] for r in rows]
     if len(set(x)) >= 2:
         print(f'growth exponents in {key}: time to 1% '

@@ -39,7 +39,7 @@ learner:
     # online: L-BFGS-B iterations per S step
     online_s_steps: 10
     # online: triplets between idle-time refine rounds (joint steps on the buffer in the worker; 0: none)
-    online_refine_every: 10
+    online_refine_every: 0
     # online: most triplets waiting for the worker (oldest dropped)
     max_pending: 200
     # online: checkpoint after this many updated triplets

@@ -58,10 +58,12 @@ Training, ``mode: online``
 --------------------------
 Each triplet is predicted and published first, then sent to the worker, whose
 :class:`~snet_ros.core.online.OnlineSNet` learns from it (``partial_fit``: forgetting factor
-``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``). Every
-``online_refine_every`` triplets the worker follows the update with one idle-time
-:meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at 2 Hz it is
-otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
+``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``). With
+``online_refine_every`` > 0 (off by default: in the node adaptation test, 9x9 retina, 6 RFs,
+forgetting 0.995, it held the model at the patch-mean solution after the switch, where without it
+the model recovered in 466 triplets) every that many triplets the worker follows the update with
+one idle-time :meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at
+2 Hz it is otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
 ``n_refine_rounds`` / ``refine_ms_p50`` report. While an update runs, newer triplets wait in a
 bounded queue and go as one mini-batch. The updated S, M, P come back after every update and
 predict the next triplets. The model starts from ``model_path`` when it exists (an online
@@ -133,7 +135,7 @@ PARAMS = (
           'from scratch, used)', positive),
     Param('online_s_every', 50, 'online: triplets between receptive-field (S) steps', positive),
     Param('online_s_steps', 10, 'online: L-BFGS-B iterations per S step', positive),
-    Param('online_refine_every', 10, 'online: triplets between idle-time refine rounds (joint '
+    Param('online_refine_every', 0, 'online: triplets between idle-time refine rounds (joint '
           'steps on the buffer in the worker; 0: none)', non_negative, static=False),
     Param('max_pending', 200, 'online: most triplets waiting for the worker (oldest dropped)',
           positive),

@@ -211,7 +211,7 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
     I0, I1, actions = stripes
     n = len(actions)
     model_path = tmp_path / 'online.npz'
-    _start_online(node_procs, model_path)
+    _start_online(node_procs, model_path, online_refine_every=10)
     pub = _setup(listener)
     listener.wait_for(lambda: pub.get_subscription_count() >= 1, 20, 'the learner', node_procs)
     _publish(listener, pub, _online_msgs(I0, I1, actions, 0, 9), pause=0.01)
@@ -235,7 +235,7 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
           f"per call ({status['mean_update_batch']:.2f} triplets per call)")
     assert rmse < 0.8 * patch
     assert status['update_ms_p50'] < 20.0
-    # idle-time refinement (online_refine_every, default 10) ran between updates
+    # idle-time refinement (online_refine_every, off by default) ran between updates
     assert status['n_refine_rounds'] >= 1 and status['refine_ms_p50'] > 0
 
     # snet/save writes the online model (buffer included); a restart resumes from it.
