@@ -32,6 +32,7 @@ The paper states ``O(nm ns^2 + ns Ns)`` per sample for a prediction; fitting add
 
 import argparse
 import contextlib
+import math
 import resource
 import time
 import warnings
@@ -102,12 +103,17 @@ def sweep(name, key, rows):
     print(f'growth exponents in {key}: {parts}')
 
 
+def _within_1pct(curve):
+    """``(best, first time within 1% of it)`` of a ``[(time_s, val_rmse)]`` curve."""
+    best = min(v for _, v in curve)
+    return best, next(t for t, v in curve if v <= 1.01 * best)
+
+
 def plateau_row(env, side, ns, n_per):
     """Fit SNet (defaults, 9 MFs) and time it to within 1% of its best validation RMSE."""
     train, val, _ = make_splits(env, 'xy', n_per, retina_shape=(side, side), random_state=0)
     model, curve, total = _fit_curve(train, val, ns, 9, max_iter=150)
-    best = min(v for _, v in curve)
-    hit = next(t for t, v in curve if v <= 1.01 * best)
+    best, hit = _within_1pct(curve)
     return {'Ns': side * side, 'ns': ns, 'n': train.I0.shape[0], 'best': best, 'hit': hit,
             'iters': model.n_iter_, 'total': total, 'per_iter': total / model.n_iter_}
 
@@ -149,19 +155,25 @@ def _fit_curve(train, val, ns, nm, budget_s=None, max_iter=500):
     return model, curve, total
 
 
-def threads_ratio(env, side=32, ns=36, nm=16, n_iter=3):
-    """A short fit with scipy's BLAS pinned to one thread (default) against unpinned."""
+def threads_ratio(env, side=32, ns=36, nm=16, n_iter=3, repeats=2):
+    """A short fit with scipy's BLAS pinned to one thread (default) against unpinned.
+
+    The two alternate, ``repeats`` times each, and the fastest of each counts, so that neither
+    pays alone for the first fit's warm-up.
+    """
     train, val, _ = make_splits(env, 'xy', 100, retina_shape=(side, side), random_state=0)
     pinned = _solver.scipy_blas_single_threaded
-    times = {}
+    times = {'unpinned': math.inf, 'pinned': math.inf}
     try:
-        for label, ctx in (('unpinned', contextlib.nullcontext), ('pinned', pinned)):
-            _solver.scipy_blas_single_threaded = ctx
-            times[label] = _fit_curve(train, val, ns, nm, max_iter=n_iter)[2]
+        for _ in range(repeats):
+            for label, ctx in (('unpinned', contextlib.nullcontext), ('pinned', pinned)):
+                _solver.scipy_blas_single_threaded = ctx
+                seconds = _fit_curve(train, val, ns, nm, max_iter=n_iter)[2]
+                times[label] = min(times[label], seconds)
     finally:
         _solver.scipy_blas_single_threaded = pinned
     print(f'\nscipy BLAS during the solves ({side}x{side}, {ns} RFs, {nm} MFs, '
-          f'{n_iter} iterations)')
+          f'{n_iter} iterations, best of {repeats})')
     print(f'unpinned {times["unpinned"]:.2f} s, pinned {times["pinned"]:.2f} s, '
           f'ratio {times["unpinned"] / times["pinned"]:.2f}x')
 
@@ -185,14 +197,13 @@ def target_run(env, side, budget=None):
     model, curve, total = _fit_curve(train, val, ns, nm, budget_s=budget)
     for t, v in curve:
         print(f'  {t:8.1f} s  val {v:.5f}')
-    best = min(v for _, v in curve)
-    hit = next(t for t, v in curve if v <= 1.01 * best)
+    best, hit = _within_1pct(curve)
     print(f'SNet: best val {best:.5f} at iteration {model.best_iter_}, within 1% of it at '
           f'{hit:.1f} s; test {model.rmse(*test.as_fit_args()):.5f}; {model.n_iter_} '
           f'iterations in {total:.1f} s; stopped by '
           f'{"the budget" if total >= budget else "the stopping rule"}')
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f'peak resident memory {peak_mb:.0f} MB')
+    print(f'peak resident memory of the process (linear NNet included) {peak_mb:.0f} MB')
 
 
 def main(args=None):

@@ -84,11 +84,6 @@ class SolverData:
     yy: float
 
     @property
-    def Z(self):
-        """``[X; Y] - mean``, shape (2 n, Ns): a transposed view of ``ZT``."""
-        return self.ZT.T
-
-    @property
     def n_samples(self):
         return self.ZT.shape[1] // 2
 
@@ -109,12 +104,6 @@ class SolverData:
     def Y(self):
         """Action-sorted ``I1`` in float64, shape (n, Ns) (a new array)."""
         return self.ZT[:, self.n_samples:].T.astype(np.float64) + self.mean
-
-    def segments(self):
-        """Yield ``(a, start, stop)`` for every action that has samples."""
-        b = self.bounds
-        for a in np.flatnonzero(b[1:] > b[:-1]):
-            yield int(a), int(b[a]), int(b[a + 1])
 
     def codes(self, S):
         """``(O0, O1) = (X S^T, Y S^T)`` in float64, each C-contiguous (n, ns); one product."""
@@ -623,14 +612,6 @@ def gauge_S(S, P, s_norm):
         P *= c * c
 
 
-def _normalise_M(state, m_norm):
-    gauge_M(state.M, state.P, m_norm)
-
-
-def _normalise_S(state, s_norm):
-    gauge_S(state.S, state.P, s_norm)
-
-
 def validation_rmse(S, Pa, data):
     """RMSE (eq. 4) of the model on ``data``, from its codes (one image product)."""
     O0, O1 = data.codes(S)
@@ -662,24 +643,24 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
         if settings.plain:
             state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps, True)
             state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps, True)
-            _normalise_M(state, settings.m_norm)
+            gauge_M(state.M, state.P, settings.m_norm)
             loss = step_S(state, action_predictors(state.M, state.P), data, settings.s_steps)
-            _normalise_S(state, settings.s_norm)
+            gauge_S(state.S, state.P, settings.s_norm)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T
         elif settings.alternating or it <= settings.alternating_start:
             state.P = solve_P(state.P, state.M, G, A, B, data.yy, settings.p_steps)
             state.M = solve_M(state.M, state.P, G, A, B, settings.m_steps)
-            _normalise_M(state, settings.m_norm)
+            gauge_M(state.M, state.P, settings.m_norm)
             s_steps = settings.s_steps if settings.alternating else settings.start_s_steps
             loss = minimise_S(state, action_predictors(state.M, state.P), data, s_steps)
-            _normalise_S(state, settings.s_norm)
+            gauge_S(state.S, state.P, settings.s_norm)
             A, B = code_stats(state.S, data)
             G = state.S @ state.S.T
         else:
             loss = minimise_joint(state, data, settings.s_steps, settings.maxcor)
-            _normalise_M(state, settings.m_norm)
-            _normalise_S(state, settings.s_norm)
+            gauge_M(state.M, state.P, settings.m_norm)
+            gauge_S(state.S, state.P, settings.s_norm)
 
         train_rmse = float(np.sqrt(max(2.0 * loss, 0.0) / n_cells))
         record = {'iter': it, 'train_rmse': train_rmse,

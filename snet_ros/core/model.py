@@ -68,9 +68,8 @@ class SNet(PredictorMixin):
         and M are renormalised and L-BFGS restarts, and 10 restarts too often: 2x slower on
         ExpXY, while each restart costs scipy time in proportion to the parameters; from 20 000
         parameters up the joint L-BFGS-B also keeps 10 curvature pairs instead of 30), on S
-        alone with
-        ``'alternating'`` (default 10), and line-searched projected gradient steps on S with
-        ``'plain'`` (always 1).
+        alone with ``'alternating'`` (default 10), and line-searched projected gradient steps
+        on S with ``'plain'`` (always 1).
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.

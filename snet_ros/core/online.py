@@ -365,7 +365,7 @@ class OnlineSNet(PredictorMixin):
             self._since_s += X.shape[0]
             if self._since_s >= self.s_every:
                 self._since_s = 0
-                self._update_S()
+                self._solve_on_buffer()
         return self
 
     @staticmethod
@@ -513,7 +513,8 @@ class OnlineSNet(PredictorMixin):
         learner can keep descending the forgotten loss of the triplets it already holds: each
         round is ``s_steps`` iterations of the batch solver's joint step on S, M and P over the
         weighted buffer. With ``forgetting=1`` and a buffer holding a whole training set this is
-        the batch objective, so rounds carry a streamed model to the batch plateau.
+        the batch objective; rounds then descend to a local minimum of it, which need not be the
+        batch solver's (the adaptation experiment's honesty check measures the gap).
 
         Returns
         -------
@@ -524,10 +525,10 @@ class OnlineSNet(PredictorMixin):
             msg = f'OnlineSNet.refine: n_rounds must be a nonnegative integer, got {n_rounds!r}'
             raise ValueError(msg)
         for _ in range(int(n_rounds)):
-            self._update_S(block='joint')
+            self._solve_on_buffer(block='joint')
         return self
 
-    def _update_S(self, block=None):
+    def _solve_on_buffer(self, block=None):
         """L-BFGS-B on S (or all blocks) over the weighted buffer, then refresh the statistics."""
         block = block or self.s_block
         t0 = time.perf_counter()

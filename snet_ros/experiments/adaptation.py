@@ -438,16 +438,16 @@ def format_report(res, plateau=None):
                         for r in ref['warm_runs']))
     rows.append(f"{'learner':<16}{'first':>8}{'settled':>9}{'before':>9}{'final':>9}"
                 f"{'learn s':>9}")
-    learners = [('online', 'online'), ('batch', 'periodic batch')]
+    learners = [('online', 'online', 'online'), ('batch', 'periodic batch', 'batch')]
     if res.get('online_refine'):
-        learners.insert(1, ('online_refine', 'online + refine'))
-    for name, label in learners:
+        learners.insert(1, ('online_refine', 'online + refine', 'online + refine'))
+    for name, label, _ in learners:
         r = res[name]
         rows.append(f"{label:<16}{_fmt_t(r['recovery']['first'], c['n_after']):>8}"
                     f"{_fmt_t(r['recovery']['settled'], c['n_after']):>9}"
                     f"{r['rmse_before_switch']:>9.4f}{r['final_rmse']:>9.4f}"
                     f"{r['learn_s']:>9.1f}")
-    for name, label in learners:
+    for name, label, _ in learners:
         rows.append(f'{label} within ' + ', '.join(
             f"{float(tol):.0%}: first {_fmt_t(r['first'], c['n_after'])}, settled "
             f"{_fmt_t(r['settled'], c['n_after'])}"
@@ -459,9 +459,8 @@ def format_report(res, plateau=None):
                 f"{p['s_steps']}; update p50 {u['p50']:.1f} ms, p99 {u['p99']:.1f} ms; batch: "
                 f"refit every {c['retrain_every']} on the last {c['retrain_window']}, "
                 f"{c['retrain_max_iter']} iterations, solver {c['retrain_solver']!r})")
-    curves = [res[name]['curve'] for name, _ in learners]
-    rows.append(f"{'t':>6}" + ''.join(f'{label.split()[-1] if name == "batch" else label:>17}'
-                                      for name, label in learners))
+    curves = [res[name]['curve'] for name, _, _ in learners]
+    rows.append(f"{'t':>6}" + ''.join(f'{column:>17}' for _, _, column in learners))
     for points in zip(*curves):
         t = points[0][0]
         mark = ' <- switch' if t == c['n_before'] else ''

@@ -110,8 +110,8 @@ def test_norm_rescaling_leaves_the_loss_unchanged():
     before = _direct_loss(st.S, st.M, st.P, X, Y, actions)
     st.S *= 3.7
     st.M *= 0.3
-    _solver._normalise_S(st, 2.0)
-    _solver._normalise_M(st, 2.0)
+    _solver.gauge_S(st.S, st.P, 2.0)
+    _solver.gauge_M(st.M, st.P, 2.0)
     assert np.linalg.norm(st.S) == pytest.approx(2.0)
     assert np.linalg.norm(st.M) == pytest.approx(2.0)
     # The scaled S and M changed the loss; the normalisation must restore exactly the old
@@ -125,8 +125,8 @@ def test_norm_rescaling_leaves_the_loss_unchanged():
     st.M *= 0.5
     st.P *= 2.0
     mid = _direct_loss(st.S, st.M, st.P, X, Y, actions)
-    _solver._normalise_S(st, 2.0)
-    _solver._normalise_M(st, 2.0)
+    _solver.gauge_S(st.S, st.P, 2.0)
+    _solver.gauge_M(st.M, st.P, 2.0)
     after = _direct_loss(st.S, st.M, st.P, X, Y, actions)
     assert after == pytest.approx(mid, rel=1e-10)
     np.testing.assert_allclose(st.S, S)
@@ -172,7 +172,7 @@ def test_unequal_action_segments_give_the_same_loss_and_gradients():
 def test_float32_images_give_the_float64_loss_and_gradient_closely():
     data64, st, (X, Y, actions) = _problem(8, n_per=40)
     data32 = _solver.prepare_data(X, Y, actions, 5, dtype=np.float32)
-    assert data32.Z.dtype == np.float32
+    assert data32.ZT.dtype == np.float32
     Pa = _solver.action_predictors(st.M, st.P)
     l64, g64 = _solver.loss_and_grad_S(st.S, Pa, data64)
     l32, g32 = _solver.loss_and_grad_S(st.S, Pa, data32)
@@ -222,4 +222,4 @@ def test_images_are_stored_once_transposed_and_contiguous():
     order = np.argsort(actions, kind='stable')
     np.testing.assert_allclose(data.X, X[order])
     np.testing.assert_allclose(data.Y, Y[order])
-    np.testing.assert_allclose(data.Z, np.vstack([X[order], Y[order]]) - data.mean)
+    np.testing.assert_allclose(data.ZT.T, np.vstack([X[order], Y[order]]) - data.mean)

@@ -27,8 +27,10 @@ def test_the_context_pins_scipy_blas_to_one_thread_and_restores_it():
 
 def test_the_context_is_a_no_op_without_a_bundled_openblas(monkeypatch):
     monkeypatch.setattr(_threads, '_scipy_openblas_controls', lambda: None)
+    ran = []
     with _threads.scipy_blas_single_threaded():
-        pass
+        ran.append(True)
+    assert ran
 
 
 def test_the_joint_solver_runs_inside_the_context(monkeypatch):
