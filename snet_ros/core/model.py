@@ -90,6 +90,10 @@ class SNet(PredictorMixin):
         start the joint steps can commit to a poor local minimum on structured scenes (vertical
         stripes, ExpXY: test RMSE 0.071 against 0.048), while the blocks let the fields form
         first.
+    warm_start : bool, default=False
+        If True and the model is already fitted, ``fit`` starts from the current ``S_``, ``M_``
+        and ``P_`` instead of a random start (scikit-learn's meaning); they must fit the data's
+        pixel and action counts.
     random_state : None, int or numpy.random.Generator, default=0
     time_budget_s : float, optional
         Stop after this much wall time (the stopping is reported in ``stopped_``).
@@ -116,7 +120,7 @@ class SNet(PredictorMixin):
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
                  max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
-                 alternating_start=10, random_state=0, time_budget_s=None):
+                 alternating_start=10, warm_start=False, random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -133,6 +137,7 @@ class SNet(PredictorMixin):
         self.init_noise = init_noise
         self.solver = solver
         self.alternating_start = alternating_start
+        self.warm_start = warm_start
         self.random_state = random_state
         self.time_budget_s = time_budget_s
 
@@ -140,7 +145,7 @@ class SNet(PredictorMixin):
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
                     'tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
-                    'init_noise', 'solver', 'alternating_start', 'random_state',
+                    'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
                     'time_budget_s')
 
     def get_params(self):
@@ -229,9 +234,19 @@ class SNet(PredictorMixin):
         settings = self._settings(n_actions, I0.shape[1])
         # float32 training images: half the memory, ~2x faster products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
-        state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors, rng,
-                                   noise=self.init_noise, init=self.init,
-                                   s_norm=settings.s_norm, m_norm=settings.m_norm)
+        if self.warm_start and getattr(self, 'S_', None) is not None:
+            expected = {'S_': (self.n_sensors, I0.shape[1]), 'M_': (n_actions, self.n_motors),
+                        'P_': (self.n_motors, self.n_sensors, self.n_sensors)}
+            for name, shape in expected.items():
+                if getattr(self, name).shape != shape:
+                    msg = (f'{caller} (warm_start): {name} has shape {getattr(self, name).shape}, '
+                           f'expected {shape} for these triplets and parameters')
+                    raise ValueError(msg)
+            state = _solver.SolverState(self.S_.copy(), self.M_.copy(), self.P_.copy())
+        else:
+            state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors,
+                                       rng, noise=self.init_noise, init=self.init,
+                                       s_norm=settings.s_norm, m_norm=settings.m_norm)
         (S, M, P, best_iter), n_iter, stopped = _solver.run(
             state, data, settings, val_data, callback=callback, time_budget_s=self.time_budget_s)
         self.S_, self.M_, self.P_ = S, M, P

@@ -27,6 +27,7 @@ from ``--seed``, so a run is reproducible (up to the timings).
 
 import argparse
 from collections import deque
+import copy
 import json
 import logging
 import math
@@ -73,25 +74,15 @@ def _fit_snet(I0, I1, actions, validation=None, **params):
 
 
 def _warm_fit(model, train, val, solver, max_iter):
-    """The batch solver run from ``model``'s parameters (not from scratch) on ``train``.
-
-    ``SNet.fit`` always starts from scratch; this is the same solver, settings and early
-    stopping, started where the online learner starts after the switch.
-    """
-    from snet_ros.core import _solver
-    warm = SNet(model.n_sensors, model.n_motors, n_actions=model.n_actions_,
-                retina_shape=model.retina_shape, max_iter=max_iter, solver=solver,
-                random_state=model.random_state)
-    state = _solver.SolverState(model.S_.copy(), model.M_.copy(), model.P_.copy())
-    data = _solver.prepare_data(train.I0, train.I1, train.actions, model.n_actions_,
-                                dtype=np.float32)
-    val_data = _solver.prepare_data(val.I0, val.I1, val.actions, model.n_actions_)
-    settings = warm._settings(model.n_actions_, model.n_pixels_)
-    (S, M, P, _), n_iter, _ = _solver.run(state, data, settings, val_data)
-    warm.S_, warm.M_, warm.P_ = S, M, P
-    warm.n_pixels_, warm.n_actions_ = model.n_pixels_, model.n_actions_
-    warm.n_iter_ = n_iter
-    return warm
+    """The batch solver run from ``model``'s parameters (not from scratch) on ``train``:
+    the same solver, settings and early stopping, started where the online learner starts after
+    the switch."""
+    warm = copy.deepcopy(model)
+    warm.max_iter, warm.solver, warm.warm_start = max_iter, solver, True
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', ConvergenceWarning)
+        return warm.fit(train.I0, train.I1, train.actions,
+                        validation=(val.I0, val.I1, val.actions))
 
 
 def _take(triplets, n):

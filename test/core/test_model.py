@@ -217,3 +217,20 @@ def test_large_problems_restart_the_joint_solver_less_often():
     assert small.maxcor == 30 and large.maxcor == 10
     assert SNet(36, 16, s_steps=7)._settings(81, 1024).s_steps == 7
     assert SNet(36, 16, solver='alternating')._settings(81, 1024).s_steps == 10
+
+
+def test_warm_start_continues_from_the_fitted_parameters(fitted, xy_splits):
+    train, val, _ = xy_splits
+    warm = SNet(fitted.n_sensors, fitted.n_motors, max_iter=1, warm_start=True)
+    warm.S_, warm.M_, warm.P_ = fitted.S_.copy(), fitted.M_.copy(), fitted.P_.copy()
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', ConvergenceWarning)
+        warm.fit(*train.as_fit_args())
+        cold = SNet(fitted.n_sensors, fitted.n_motors, max_iter=1).fit(*train.as_fit_args())
+    # one iteration from the fitted model stays near its RMSE; one from scratch does not
+    assert warm.rmse(*val.as_fit_args()) < 1.02 * fitted.rmse(*val.as_fit_args())
+    assert warm.rmse(*val.as_fit_args()) < cold.rmse(*val.as_fit_args())
+    wrong = SNet(fitted.n_sensors + 1, fitted.n_motors, warm_start=True)
+    wrong.S_, wrong.M_, wrong.P_ = fitted.S_, fitted.M_, fitted.P_
+    with pytest.raises(ValueError, match=r'warm_start.*S_ has shape'):
+        wrong.fit(*train.as_fit_args())
