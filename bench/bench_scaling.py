@@ -149,8 +149,9 @@ def _fit_curve(train, val, ns, nm, budget_s=None, max_iter=500):
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', ConvergenceWarning)
         start = time.perf_counter()
+        # wall time since fit() was called: the start (k-means of the correlation init) counts
         model.fit(*train.as_fit_args(), validation=val.as_fit_args(),
-                  callback=lambda r: curve.append((r['time_s'], r['val_rmse'])))
+                  callback=lambda r: curve.append((time.perf_counter() - start, r['val_rmse'])))
         total = time.perf_counter() - start
     return model, curve, total
 

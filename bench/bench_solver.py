@@ -7,12 +7,16 @@ Usage::
 For each experiment (15x15 retina, 9 RFs, 9 MFs, 100 train / 50 val triplets per action, seed 0,
 on the gravel photograph when /work/shared/data is present, else the built-in texture) it fits
 
-* ``fast``: ``SNet()`` (joint L-BFGS-B, the default) until its stopping rule;
+* ``fast``: ``SNet(init='partition')`` (joint L-BFGS-B, the default solver) until its stopping
+  rule;
 * ``alternating``: the previous fast scheme (exact P and M solves, 10 L-BFGS-B steps on S);
 * ``plain``: ``SNet(solver='plain')``, Algorithm 1 with one projected gradient step per block,
-  given a wall-time budget of ``--plain-factor`` times the fast run's time to plateau,
+  given a wall-time budget of ``--plain-factor`` times the fast run's time to plateau;
+* ``default``: ``SNet()``, the default solver from the default correlation start,
 
-all in this process on the same data. The plateau is the fast run's best validation RMSE;
+all in this process on the same data. The first three start from the paper's random partition,
+the same start, so that they compare solvers only. The plateau is the fast run's best validation
+RMSE;
 time to plateau is the first time the validation RMSE is within 1% of it. Since the machine is
 shared, the table also gives evaluation counts (image-product passes) and the ratio
 ``plain time / fast time`` to reach the best RMSE plain reached (a lower bound on the speed-up at
@@ -110,7 +114,7 @@ def _first_below(curve, level):
 
 def bench(protocol, n_per_action, retina, max_iter, plain_factor, env_name, env):
     train, val, _ = make_splits(env, protocol, n_per_action, retina_shape=retina, random_state=0)
-    common = dict(n_sensors=9, n_motors=9, random_state=0, max_iter=max_iter)
+    common = dict(n_sensors=9, n_motors=9, random_state=0, max_iter=max_iter, init='partition')
     fast = _fit('fast', lambda: SNet(**common), train, val)
     plateau = fast['best']
     reach = _first_below(fast['curve'], 1.01 * plateau)
@@ -118,6 +122,7 @@ def bench(protocol, n_per_action, retina, max_iter, plain_factor, env_name, env)
     budget = plain_factor * (reach[0] if reach else fast['total_s'])
     plain = _fit('plain', lambda: SNet(solver='plain', time_budget_s=budget, patience=10**6,
                                        **dict(common, max_iter=10**6)), train, val)
+    default = _fit('default', lambda: SNet(**dict(common, init='correlation')), train, val)
     print(f'\nExp{protocol.upper()} on {env_name}: {train.I0.shape[0]} train / '
           f'{val.I0.shape[0]} val triplets, retina {retina[0]}x{retina[1]}, 9 RFs, 9 MFs')
     print(f'plateau (fast best val RMSE) {plateau:.5f}; 1% level {1.01 * plateau:.5f}')
@@ -125,13 +130,13 @@ def bench(protocol, n_per_action, retina, max_iter, plain_factor, env_name, env)
             f'{"evals":>7}{"total s":>9}{"peak MB":>9}')
     print(head)
     print('-' * len(head))
-    for run in (fast, alt, plain):
+    for run in (fast, alt, plain, default):
         hit = _first_below(run['curve'], 1.01 * plateau)
         t_hit = f'{hit[0]:.2f}' if hit else 'never'
         n_hit = f'{hit[1]}' if hit else '-'
         print(f'{run["label"]:<12}{run["best"]:>10.5f}{t_hit:>9}{n_hit:>11}{run["n_iter"]:>7}'
               f'{run["evals"]:>7}{run["total_s"]:>9.2f}{run["peak_mb"]:>9.1f}')
-    for other in (alt, plain):
+    for other in (alt, plain, default):
         level = max(other['best'], plateau)
         t_other = _first_below(other['curve'], level)
         t_fast = _first_below(fast['curve'], level)
@@ -143,7 +148,10 @@ def bench(protocol, n_per_action, retina, max_iter, plain_factor, env_name, env)
     rel = abs(alt['best'] - plateau) / plateau
     print(f'fast vs alternating best val RMSE: {plateau:.5f} vs {alt["best"]:.5f} '
           f'({100 * rel:.2f}% apart)')
-    return fast, alt, plain
+    rel = (default['best'] - plateau) / plateau
+    print(f'default (correlation start) vs fast (random start) best val RMSE: '
+          f'{default["best"]:.5f} vs {plateau:.5f} ({100 * rel:+.2f}%)')
+    return fast, alt, plain, default
 
 
 def main(args=None):

@@ -179,24 +179,35 @@ class SolverState:
 
 
 def init_state(n_pixels, n_actions, n_sensors, n_motors, rng, noise=0.01,
-               init='partition', s_norm=3.0, m_norm=9.0):
-    """Random starting point.
+               init='partition', s_norm=3.0, m_norm=9.0, images=None):
+    """Starting point.
 
     ``init='partition'`` puts each pixel in one random receptive field and each action in one
     random movement field, plus uniform noise of relative size ``noise``; ``'uniform'`` draws every
     entry uniformly. The partition start matters: from a uniform start the fields have no reason
     to differ and the descent sits at the patch-mean solution for a long time.
+    ``init='correlation'`` partitions the pixels by k-means on their correlation over ``images``
+    (n, Ns) instead of at random (:func:`._init_fields.correlation_partition`); the movement
+    fields start as with ``'partition'``.
     """
-    if init == 'partition':
+    if init in ('partition', 'correlation'):
         S = noise * rng.random((n_sensors, n_pixels))
-        S[rng.integers(0, n_sensors, n_pixels), np.arange(n_pixels)] += 1.0
+        if init == 'correlation':
+            if images is None:
+                msg = "init='correlation' needs the training images"
+                raise ValueError(msg)
+            from ._init_fields import correlation_partition
+            labels = correlation_partition(images, n_sensors, rng)
+        else:
+            labels = rng.integers(0, n_sensors, n_pixels)
+        S[labels, np.arange(n_pixels)] += 1.0
         M = noise * rng.random((n_actions, n_motors))
         M[np.arange(n_actions), rng.integers(0, n_motors, n_actions)] += 1.0
     elif init == 'uniform':
         S = rng.random((n_sensors, n_pixels))
         M = rng.random((n_actions, n_motors))
     else:
-        msg = f"init must be 'partition' or 'uniform', got {init!r}"
+        msg = f"init must be 'partition', 'correlation' or 'uniform', got {init!r}"
         raise ValueError(msg)
     S *= s_norm / np.linalg.norm(S)
     M *= m_norm / np.linalg.norm(M)

@@ -28,6 +28,8 @@ _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
 _MAXCOR = 30
 _MAXCOR_LARGE = 10
+# Alternating iterations before the joint ones after a random start (see alternating_start).
+_ALTERNATING_START = 10
 _VERSION = 1
 
 
@@ -73,9 +75,16 @@ class SNet(PredictorMixin):
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.
-    init : {'partition', 'uniform'}, default='partition'
+    init : {'correlation', 'partition', 'uniform'}, default='correlation'
         ``'partition'`` starts from a random partition of pixels among RFs and of actions among
-        MFs, plus ``init_noise``; ``'uniform'`` draws every entry at random.
+        MFs, plus ``init_noise`` (the paper's random start, which the experiments use);
+        ``'correlation'`` partitions the pixels by k-means on their correlation over the
+        training images instead (neighbouring pixels co-vary; no layout is assumed), the MFs
+        as ``'partition'``; ``'uniform'`` draws every entry at random. The correlation start
+        skips the escape from the patch-mean solution that the random start pays for: on
+        gravel at 32x32 / 36 RFs it reached 0.1126 in 30 s, below what the random start
+        reached in 600 s (0.1121 took 605 s), and at 15x15 it matched or beat the random
+        start on every scene tried (ExpXY dstripes 0.033 against 0.048).
     init_noise : float, default=0.01
     solver : {'fast', 'alternating', 'plain'}, default='fast'
         ``'alternating'`` is Algorithm 1 block by block: P, then M, then S, each solved further
@@ -85,11 +94,13 @@ class SNet(PredictorMixin):
         about half the image products to reach the same plateau (bench/bench_solver.py).
         ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and
         iteration (the reference the benchmark compares against).
-    alternating_start : int, default=10
+    alternating_start : int, optional
         With ``solver='fast'``, the first iterations run the alternating blocks: from the random
         start the joint steps can commit to a poor local minimum on structured scenes (vertical
         stripes, ExpXY: test RMSE 0.071 against 0.048), while the blocks let the fields form
-        first.
+        first. None (default): 10 after a random start (``'partition'``, ``'uniform'``), 0 after
+        ``'correlation'``, whose fields have formed already (with 10 there, dstripes ExpXY
+        ended at 0.049 against 0.033).
     warm_start : bool, default=False
         If True and the model is already fitted, ``fit`` starts from the current ``S_``, ``M_``
         and ``P_`` instead of a random start (scikit-learn's meaning); they must fit the data's
@@ -119,8 +130,8 @@ class SNet(PredictorMixin):
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
                  max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
-                 s_norm=None, m_norm=None, init='partition', init_noise=0.01, solver='fast',
-                 alternating_start=10, warm_start=False, random_state=0, time_budget_s=None):
+                 s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
+                 alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -169,10 +180,13 @@ class SNet(PredictorMixin):
             msg = (f"{caller}: solver must be 'fast', 'alternating' or 'plain', "
                    f'got {self.solver!r}')
             raise ValueError(msg)
-        if self.init not in ('partition', 'uniform'):
-            msg = f"{caller}: init must be 'partition' or 'uniform', got {self.init!r}"
+        if self.init not in ('partition', 'correlation', 'uniform'):
+            msg = (f"{caller}: init must be 'partition', 'correlation' or 'uniform', "
+                   f"got {self.init!r}")
             raise ValueError(msg)
-        if not isinstance(self.alternating_start, (int, np.integer)) or self.alternating_start < 0:
+        if self.alternating_start is not None and (
+                not isinstance(self.alternating_start, (int, np.integer))
+                or self.alternating_start < 0):
             msg = (f'{caller}: alternating_start must be a nonnegative integer, '
                    f'got {self.alternating_start!r}')
             raise ValueError(msg)
@@ -195,8 +209,13 @@ class SNet(PredictorMixin):
             s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
             alternating=self.solver == 'alternating',
-            alternating_start=int(self.alternating_start) if self.solver == 'fast' else 0,
+            alternating_start=self._alternating_start() if self.solver == 'fast' else 0,
             start_s_steps=_S_STEPS['alternating'], maxcor=_MAXCOR_LARGE if large else _MAXCOR)
+
+    def _alternating_start(self):
+        if self.alternating_start is not None:
+            return int(self.alternating_start)
+        return 0 if self.init == 'correlation' else _ALTERNATING_START
 
     # -- fitting ----------------------------------------------------------------------------------
 
@@ -222,6 +241,12 @@ class SNet(PredictorMixin):
         self._check_params(caller)
         I0, I1, actions = check_triplets(I0, I1, actions, caller, n_actions=self.n_actions)
         n_actions = int(self.n_actions or actions.max() + 1)
+        if self.init == 'correlation' and self.n_sensors > I0.shape[1] and not (
+                self.warm_start and getattr(self, 'S_', None) is not None):
+            msg = (f"{caller}: init='correlation' gives each of the n_sensors={self.n_sensors} "
+                   f"fields its own pixels, but the images have {I0.shape[1]}; use "
+                   "init='partition'")
+            raise ValueError(msg)
         val_data = None
         if validation is not None:
             if len(validation) != 3:
@@ -246,7 +271,8 @@ class SNet(PredictorMixin):
         else:
             state = _solver.init_state(I0.shape[1], n_actions, self.n_sensors, self.n_motors,
                                        rng, noise=self.init_noise, init=self.init,
-                                       s_norm=settings.s_norm, m_norm=settings.m_norm)
+                                       s_norm=settings.s_norm, m_norm=settings.m_norm,
+                                       images=I0)
         (S, M, P, best_iter), n_iter, stopped = _solver.run(
             state, data, settings, val_data, callback=callback, time_budget_s=self.time_budget_s)
         self.S_, self.M_, self.P_ = S, M, P

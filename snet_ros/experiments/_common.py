@@ -63,10 +63,15 @@ def fit_timed(model, train, val=None):
 
 
 def fit_snet(train, val, n_sensors=9, n_motors=9, seed=0, max_iter=500):
-    """Fit an SNet as in the paper's experiments; return ``(model, seconds)``."""
+    """Fit an SNet as in the paper's experiments; return ``(model, seconds)``.
+
+    The fields start from the paper's random partition (``init='partition'``), not SNet's
+    default correlation start: the experiments reproduce the paper, and their emergent-field
+    findings (contiguous RFs) must not be seeded by the start.
+    """
     model = SNet(n_sensors, n_motors, n_actions=int(train.n_actions),
                  retina_shape=tuple(int(v) for v in train.retina_shape), max_iter=int(max_iter),
-                 random_state=int(seed))
+                 init='partition', random_state=int(seed))
     return model, fit_timed(model, train, val)
 
 

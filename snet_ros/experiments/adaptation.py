@@ -183,7 +183,9 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         tests.append(_draw(env, 81 * n_test_per_action, shape, rng))
     streams = [_draw(envs[0], n_before, shape, rng), _draw(envs[1], n_after, shape, rng)]
     snet_params = {'n_sensors': n_sensors, 'n_motors': n_motors, 'n_actions': 81,
-                   'retina_shape': shape, 'random_state': seed}
+                   'retina_shape': shape, 'random_state': seed,
+                   # the random start OnlineSNet also uses, and the one the reported runs used
+                   'init': 'partition'}
 
     fitted, ref_rmse, fit_s, offline_runs = [], [], [], []
     for k, (train, val) in enumerate(offline):
@@ -352,7 +354,7 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
         batch = _fit_snet(train.I0, train.I1, train.actions,
                           validation=(val.I0, val.I1, val.actions), n_sensors=n_sensors,
                           n_motors=n_motors, n_actions=81, max_iter=batch_max_iter,
-                          solver=solver, random_state=seed)
+                          solver=solver, init='partition', random_state=seed)
         batch_runs.append({'solver': solver, 'test_rmse': float(batch.rmse(*args)),
                            'n_iter': int(batch.n_iter_), 'fit_s': time.perf_counter() - t0})
         say(f"plateau: batch SNet ({solver!r}) {batch_runs[-1]['test_rmse']:.4f} "

@@ -60,8 +60,11 @@ Each triplet is predicted and published first, then sent to the worker, whose
 :class:`~snet_ros.core.online.OnlineSNet` learns from it (``partial_fit``: forgetting factor
 ``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``). With
 ``online_refine_every`` > 0 (off by default: in the node adaptation test, 9x9 retina, 6 RFs,
-forgetting 0.995, it held the model at the patch-mean solution after the switch, where without it
-the model recovered in 466 triplets) every that many triplets the worker follows the update with
+forgetting 0.995, it held the model at the patch-mean solution after the switch in 2 of 3 runs,
+where without it the model recovered in 466 triplets. Replaying one run's triplets offline gave
+the same, so it is the objective, not the node: the texture-shaped fields average the stripes
+away, which is a stationary point of the buffer's loss; refinement converges to it and stays,
+the cheaper online steps leave it by their drift) every that many triplets the worker follows the update with
 one idle-time :meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at
 2 Hz it is otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
 ``n_refine_rounds`` / ``refine_ms_p50`` report. While an update runs, newer triplets wait in a

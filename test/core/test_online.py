@@ -208,8 +208,10 @@ def test_load_rejects_another_kind_of_file(stream, tmp_path):
 def test_from_batch_starts_at_the_batch_model_and_keeps_it_through_warmup(stream, test_set):
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', ConvergenceWarning)
-        batch = SNet(4, 4, max_iter=15, random_state=0).fit(stream.I0, stream.I1,
-                                                            stream.actions)
+        # the random start, as OnlineSNet's own: from the correlation start the batch model is
+        # 2% worse here (0.1724 against 0.1686) and the online steps lift both by 4-5%
+        batch = SNet(4, 4, max_iter=15, init='partition', random_state=0).fit(
+            stream.I0, stream.I1, stream.actions)
     online = OnlineSNet.from_batch(batch, buffer_size=300, warmup=100)
     args = (test_set.I0, test_set.I1, test_set.actions)
     assert online.rmse(*args) == pytest.approx(batch.rmse(*args))
