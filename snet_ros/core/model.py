@@ -81,10 +81,14 @@ class SNet(PredictorMixin):
         ``'correlation'`` partitions the pixels by k-means on their correlation over the
         training images instead (neighbouring pixels co-vary; no layout is assumed), the MFs
         as ``'partition'``; ``'uniform'`` draws every entry at random. The correlation start
-        skips the escape from the patch-mean solution that the random start pays for: on
-        gravel at 32x32 / 36 RFs it reached 0.1126 in 30 s, below what the random start
-        reached in 600 s (0.1121 took 605 s), and at 15x15 it matched or beat the random
-        start on every scene tried (ExpXY dstripes 0.033 against 0.048).
+        skips the escape from the patch-mean solution that the random start pays for, which
+        grows with the retina (``bench/bench_scaling.py --target 32|64``, gravel): at 32x32 /
+        36 RFs it came within 1% of its converged validation RMSE (0.1119) in 19 s, where the
+        random start took 96 s to come within 1% of its 600 s value (0.1121); at 64x64 / 100
+        RFs it reached 0.1194 in 219 s, lower than the random start reached in 640 s. From 7x7
+        to 15x15 (``bench/bench_init.py``, 36 fits) the two starts mostly end within 0.2%: the
+        correlation start was lower in 14 and higher in 11, by at most 5.3% (9x9 dstripes
+        ExpRZ), and 0.62 to 0.78 times as high in three dstripes ExpXY fits.
     init_noise : float, default=0.01
     solver : {'fast', 'alternating', 'plain'}, default='fast'
         ``'alternating'`` is Algorithm 1 block by block: P, then M, then S, each solved further
