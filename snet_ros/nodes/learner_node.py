@@ -518,7 +518,6 @@ class LearnerNode(Node):
                 source = reply.get('source')
                 self.online_info['source'] = source
                 if state is not None:
-                    self.resumed = source != 'scratch'
                     self.get_logger().info(f'online model from the {source} '
                                            f'({state["n_actions"]} actions, '
                                            f'{state["n_seen"]} triplets seen)')
@@ -533,6 +532,9 @@ class LearnerNode(Node):
                 self._since_checkpoint += int(reply.get('n', 1))
             if state is not None:
                 self._install_online(state)
+                if op == 'online_start':
+                    # only now: a status published in between would say resumed without n_seen
+                    self.resumed = reply.get('source') != 'scratch'
         finally:
             with self.lock:
                 self._in_flight = False
