@@ -73,8 +73,9 @@ def main(args=None):
                 for seed in seeds:
                     r = compare(side, scene, protocol, seed)
                     ratios.append(r['ratio'])
-                    print(f'{side}x{side:<5}{r["ns"]:>4}  {r["scene"]:<10}{"Exp" + protocol.upper():<6}'
-                          f'{seed:>4}{r["partition"]:>11.4f}{r["correlation"]:>13.4f}'
+                    exp = 'Exp' + protocol.upper()
+                    print(f'{side}x{side:<5}{r["ns"]:>4}  {r["scene"]:<10}{exp:<6}{seed:>4}'
+                          f'{r["partition"]:>11.4f}{r["correlation"]:>13.4f}'
                           f'{r["ratio"]:>8.3f}{r["partition_s"]:>10.1f}{r["correlation_s"]:>10.1f}',
                           flush=True)
         ratios = np.array(ratios)

@@ -202,7 +202,7 @@ def target_run(env, side, budget=None):
     print(f'SNet: best val {best:.5f} at iteration {model.best_iter_}, within 1% of it at '
           f'{hit:.1f} s; test {model.rmse(*test.as_fit_args()):.5f}; {model.n_iter_} '
           f'iterations in {total:.1f} s; stopped by '
-          f'{"the budget" if total >= budget else "the stopping rule"}')
+          f'{"the budget" if model.history_[-1]["time_s"] >= budget else "the stopping rule"}')
     peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f'peak resident memory of the process (linear NNet included) {peak_mb:.0f} MB')
 

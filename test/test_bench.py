@@ -27,6 +27,7 @@ def _run(script, *args):
     ('bench_scaling.py', ['--quick'], ['sweep over Ns', 'growth exponents in ns']),
     ('bench_solver.py', ['--quick'], ['plateau (fast best val RMSE)', 'plain / fast',
                                         'default (correlation start) vs fast']),
+    ('bench_init.py', ['--quick'], ['correlation start lower in']),
     ('bench_online.py', ['--triplets', '60', '--buffer-size', '300'], ['p50', 'memory:']),
 ])
 def test_quick_benchmark_runs_and_prints_its_table(script, args, expected):

@@ -61,7 +61,7 @@ def correlation_partition(images, n_clusters, rng, n_images=2000, n_iter=30):
         members = np.zeros((n_clusters, n_pixels))
         members[labels, np.arange(n_pixels)] = 1.0
         counts = members.sum(axis=1)
-        sums = members @ profiles                   # one product: np.add.at took 0.76 s a pass
+        sums = members @ profiles                   # one BLAS product; np.add.at was the bottleneck
         filled = counts > 0                         # an empty group keeps its centre
         centres[filled] = sums[filled] / counts[filled, None]
     return _fill_empty(labels, profiles, centres, n_clusters)
@@ -69,7 +69,7 @@ def correlation_partition(images, n_clusters, rng, n_images=2000, n_iter=30):
 
 def _sq_distances(points, centres, points_sq):
     """Squared distances (n, k) from one BLAS product; ``points_sq`` are the points' squared
-    norms. (scipy.cluster.vq.kmeans2 took 5.4 s at 32x32 / 36 groups.)"""
+    norms. (scipy.cluster.vq.kmeans2 computes them in a plain C loop, many times slower.)"""
     d = points_sq[:, None] - 2.0 * (points @ centres.T)
     d += np.einsum('ij,ij->i', centres, centres)[None, :]
     return np.maximum(d, 0.0, out=d)

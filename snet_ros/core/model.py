@@ -85,7 +85,8 @@ class SNet(PredictorMixin):
         grows with the retina (``bench/bench_scaling.py --target 32|64``, gravel): at 32x32 /
         36 RFs it came within 1% of its converged validation RMSE (0.1119) in 19 s, where the
         random start took 96 s to come within 1% of its 600 s value (0.1121); at 64x64 / 100
-        RFs it reached 0.1194 in 219 s, lower than the random start reached in 640 s. From 7x7
+        RFs it came within 1% of an 1800 s run's 0.1182 in 180 s (0.1191), lower than the
+        random start reached in 640 s (0.1195). From 7x7
         to 15x15 (``bench/bench_init.py``, 36 fits) the two starts mostly end within 0.2%: the
         correlation start was lower in 14 and higher in 11, by at most 5.3% (9x9 dstripes
         ExpRZ), and 0.62 to 0.78 times as high in three dstripes ExpXY fits.
@@ -245,8 +246,8 @@ class SNet(PredictorMixin):
         self._check_params(caller)
         I0, I1, actions = check_triplets(I0, I1, actions, caller, n_actions=self.n_actions)
         n_actions = int(self.n_actions or actions.max() + 1)
-        if self.init == 'correlation' and self.n_sensors > I0.shape[1] and not (
-                self.warm_start and getattr(self, 'S_', None) is not None):
+        warm = self.warm_start and getattr(self, 'S_', None) is not None
+        if self.init == 'correlation' and self.n_sensors > I0.shape[1] and not warm:
             msg = (f"{caller}: init='correlation' gives each of the n_sensors={self.n_sensors} "
                    f"fields its own pixels, but the images have {I0.shape[1]}; use "
                    "init='partition'")
@@ -263,7 +264,7 @@ class SNet(PredictorMixin):
         settings = self._settings(n_actions, I0.shape[1])
         # float32 training images: half the memory, ~2x faster products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
-        if self.warm_start and getattr(self, 'S_', None) is not None:
+        if warm:
             expected = {'S_': (self.n_sensors, I0.shape[1]), 'M_': (n_actions, self.n_motors),
                         'P_': (self.n_motors, self.n_sensors, self.n_sensors)}
             for name, shape in expected.items():

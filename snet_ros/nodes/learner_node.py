@@ -59,15 +59,15 @@ Training, ``mode: online``
 Each triplet is predicted and published first, then sent to the worker, whose
 :class:`~snet_ros.core.online.OnlineSNet` learns from it (``partial_fit``: forgetting factor
 ``forgetting``, replay buffer of ``buffer_size`` triplets, S step every ``online_s_every``). With
-``online_refine_every`` > 0 (off by default: in the node adaptation test, 9x9 retina, 6 RFs,
-forgetting 0.995, it held the model at the patch-mean solution after the switch in 2 of 3 runs,
-where without it the model recovered in 466 triplets. Replaying one run's triplets offline gave
-the same, so it is the objective, not the node: the texture-shaped fields average the stripes
-away, which is a stationary point of the buffer's loss; refinement converges to it and stays,
-the cheaper online steps leave it by their drift) every that many triplets the worker follows the update with
-one idle-time :meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at
-2 Hz it is otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
-``n_refine_rounds`` / ``refine_ms_p50`` report. While an update runs, newer triplets wait in a
+``online_refine_every`` > 0 the worker follows the update, every that many triplets, with one
+idle-time :meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at 2 Hz
+it is otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
+``n_refine_rounds`` / ``refine_ms_p50`` report. It is off by default: in the node adaptation test
+(9x9 retina, 6 RFs, forgetting 0.995) it held the model at the patch-mean solution after the switch
+in 2 of 3 runs, where without it the model recovered in 466 triplets. Replaying one run's triplets
+offline did the same, so the cause is the objective, not the node: the fields learnt on texture
+average the stripes away, a stationary point of the buffer's loss, which refinement converges to
+and the cheaper online steps leave by their drift. While an update runs, newer triplets wait in a
 bounded queue and go as one mini-batch. The updated S, M, P come back after every update and
 predict the next triplets. The model starts from ``model_path`` when it exists (an online
 checkpoint resumes exactly; a batch SNet is the starting point, updated once ``online_warmup`` new
@@ -648,8 +648,8 @@ class LearnerNode(Node):
                 per = ms / np.maximum(np.array(self.update_batch), 1) if ms.size else ms
                 t50, t99 = _percentiles(list(per))
                 r50, r99 = _percentiles(list(self.refine_ms))
-                out.update(refine_ms_p50=r50, refine_ms_p99=r99)
-                out.update(online=dict(self.online_info), pending=len(self._pending),
+                out.update(refine_ms_p50=r50, refine_ms_p99=r99, online=dict(self.online_info),
+                           pending=len(self._pending),
                            n_buffer=min(self.online_info.get('n_seen', 0),
                                         self.buffer.maxlen),
                            update_ms_p50=u50, update_ms_p99=u99,

@@ -208,8 +208,7 @@ def test_load_rejects_another_kind_of_file(stream, tmp_path):
 def test_from_batch_starts_at_the_batch_model_and_keeps_it_through_warmup(stream, test_set):
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', ConvergenceWarning)
-        # the random start, as OnlineSNet's own: from the correlation start the batch model is
-        # 2% worse here (0.1724 against 0.1686) and the online steps lift both by 4-5%
+        # the random start, OnlineSNet's own, which the 5% margin below was set for
         batch = SNet(4, 4, max_iter=15, init='partition', random_state=0).fit(
             stream.I0, stream.I1, stream.actions)
     online = OnlineSNet.from_batch(batch, buffer_size=300, warmup=100)
