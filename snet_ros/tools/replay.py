@@ -98,7 +98,7 @@ def build_parser():
     fit.add_argument('--seed', type=int, default=0, help='seeds k-means, split and models (0)')
     out = parser.add_argument_group('output')
     out.add_argument('--out', type=Path, default=None,
-                     help='output folder (default: replay_<recording name>); replaced whole')
+                     help='output folder (default: replay_<recording name>); a new or empty folder, or one an earlier replay wrote (replaced whole)')
     out.add_argument('--json', action='store_true', help='print the report to stdout')
     out.add_argument('--quiet', action='store_true', help='no progress on stderr')
     out.add_argument('--debug', action='store_true', help='tracebacks for internal errors')
@@ -443,10 +443,62 @@ def _json_default(value):
     return str(value)
 
 
+# A folder replay wrote carries this file; only such a folder may be replaced whole.
+OUTPUT_MARKER = '.snet_replay_output'
+
+
+def _is_within(path, folder):
+    """True if ``path`` is ``folder`` or lies anywhere below it (both resolved)."""
+    return path == folder or folder in path.parents
+
+
+def check_out_folder(out, inputs, cwd=None):
+    """Refuse an ``--out`` whose replacement would delete anything replay did not write.
+
+    ``out`` is replaced whole at the end of a run, so it must not equal or contain an input
+    recording or the working directory, and an existing non-empty ``out`` must carry
+    :data:`OUTPUT_MARKER` (it was written by an earlier replay).
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
+    inputs : iterable of Path
+        The recordings the run reads.
+    cwd : Path, optional
+        The working directory (default: :func:`os.getcwd`).
+
+    Raises
+    ------
+    ReplayError
+        Naming ``out`` and what it would delete.
+    """
+    out_real = Path(os.path.realpath(out))
+    cwd_real = Path(os.path.realpath(cwd if cwd is not None else os.getcwd()))
+    for path in inputs:
+        path_real = Path(os.path.realpath(path))
+        if _is_within(path_real, out_real):
+            raise ReplayError(f'{out}: --out holds the input {path}; replacing it would delete '
+                              'the recording (choose a new folder)')
+    if _is_within(cwd_real, out_real):
+        raise ReplayError(f'{out}: --out is the working directory or lies above it; replacing '
+                          'it would delete your files (choose a new folder)')
+    if out_real.exists():
+        if not out_real.is_dir():
+            raise ReplayError(f'{out}: --out exists and is not a folder')
+        if any(out_real.iterdir()) and not (out_real / OUTPUT_MARKER).is_file():
+            raise ReplayError(f'{out}: --out is a non-empty folder that replay did not write '
+                              f'(no {OUTPUT_MARKER}); choose a new or empty folder')
+
+
 def _publish(tmp, out):
-    """Move the finished folder ``tmp`` to ``out``, replacing an old ``out`` whole."""
+    """Move the finished folder ``tmp`` to ``out``, replacing an old replay output whole."""
     if out.exists() and not out.is_dir():
         raise ReplayError(f'{out}: --out exists and is not a folder')
+    if out.exists() and any(out.iterdir()) and not (out / OUTPUT_MARKER).is_file():
+        # Checked before the run too; repeated in case the folder changed during the fit.
+        raise ReplayError(f'{out}: --out is a non-empty folder that replay did not write '
+                          f'(no {OUTPUT_MARKER}); nothing was replaced')
     if not out.exists():
         os.rename(tmp, out)
         return
@@ -480,8 +532,7 @@ def replay(opts, progress=None):
     _check_opts(opts)
     out = opts.out if opts.out is not None else Path(f'replay_{Path(opts.path).stem}')
     out = Path(os.path.abspath(out))
-    if out.exists() and not out.is_dir():
-        raise ReplayError(f'{out}: --out exists and is not a folder')
+    check_out_folder(out, [opts.path])
     triplets, quantiser, stats, info = load_triplets(opts, progress)
     t_read = time.perf_counter() - start
     split = split_blocks(len(triplets), opts.blocks, opts.val_fraction, opts.test_fraction,
@@ -513,6 +564,8 @@ def replay(opts, progress=None):
     try:
         report['out'] = str(out)
         report['timing_s']['total'] = round(time.perf_counter() - start, 3)
+        (tmp / OUTPUT_MARKER).write_text('written by snet_ros replay; this folder is '
+                                         'replaced whole by the next replay to it\n')
         _write_outputs(tmp, triplets, quantiser, split, models, results, report)
         _publish(tmp, out)
     finally:

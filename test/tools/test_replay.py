@@ -161,13 +161,72 @@ def test_replay_is_deterministic_with_the_seed(ardrone_bag, tmp_path, capsys):
     assert reports[0]['split'] == reports[1]['split']
 
 
-def test_replay_replaces_an_existing_output_folder_whole(ardrone_bag, tmp_path, capsys):
+def test_replay_replaces_its_own_earlier_output_folder_whole(ardrone_bag, tmp_path, capsys):
     out = tmp_path / 'out'
-    out.mkdir()
-    (out / 'stale.txt').write_text('old')
+    assert run([ardrone_bag, '--out', out, *FAST], capsys)[0] == 0
+    (out / 'stale.txt').write_text('left by the first run')
     assert run([ardrone_bag, '--out', out, *FAST], capsys)[0] == 0
     assert not (out / 'stale.txt').exists() and (out / 'report.json').is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ['out']
+
+
+def _snapshot(folder):
+    return {p.relative_to(folder): p.read_bytes() for p in sorted(folder.rglob('*'))
+            if p.is_file()}
+
+
+def test_replay_refuses_out_dot_in_the_folder_holding_the_recording(ardrone_bag, tmp_path,
+                                                                     capsys, monkeypatch):
+    # The data-loss finding: `replay ardrone_sim.bag --out .` used to delete the bag and notes.
+    work = tmp_path / 'work'
+    work.mkdir()
+    (work / 'ardrone_sim.bag').write_bytes(ardrone_bag.read_bytes())
+    (work / 'notes').write_text('mine')
+    before = _snapshot(work)
+    monkeypatch.chdir(work)
+    code, out, err = run(['ardrone_sim.bag', '--out', '.', *FAST], capsys)
+    assert code == 2 and 'replay: error:' in err and 'holds the input' in err, err
+    assert _snapshot(work) == before
+
+
+def test_replay_refuses_out_equal_to_the_input_folder(mcap_bag, tmp_path, capsys):
+    copy = tmp_path / 'm'
+    copy.mkdir()
+    for path in Path(mcap_bag).iterdir():
+        (copy / path.name).write_bytes(path.read_bytes())
+    before = _snapshot(copy)
+    code, _, err = run([copy, '--out', copy, *FAST], capsys)
+    assert code == 2 and 'holds the input' in err, err
+    assert _snapshot(copy) == before
+
+
+def test_replay_refuses_out_at_or_above_the_working_directory(ardrone_bag, tmp_path, capsys,
+                                                              monkeypatch):
+    work = tmp_path / 'a' / 'b'
+    work.mkdir(parents=True)
+    (work / 'notes').write_text('mine')
+    monkeypatch.chdir(work)
+    for out in ('.', '..', str(tmp_path / 'a')):
+        code, _, err = run([ardrone_bag, '--out', out, *FAST], capsys)
+        assert code == 2 and 'working directory' in err, (out, err)
+    assert (work / 'notes').read_text() == 'mine'
+
+
+def test_replay_refuses_a_non_empty_folder_it_did_not_write(ardrone_bag, tmp_path, capsys):
+    out = tmp_path / 'results'
+    out.mkdir()
+    (out / 'thesis.tex').write_text('mine')
+    code, _, err = run([ardrone_bag, '--out', out, *FAST], capsys)
+    assert code == 2 and 'did not write' in err and 'results' in err, err
+    assert sorted(p.name for p in out.iterdir()) == ['thesis.tex']
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['results']
+
+
+def test_replay_writes_into_an_existing_empty_folder(ardrone_bag, tmp_path, capsys):
+    out = tmp_path / 'empty'
+    out.mkdir()
+    assert run([ardrone_bag, '--out', out, *FAST], capsys)[0] == 0
+    assert (out / 'report.json').is_file() and (out / '.snet_replay_output').is_file()
 
 
 def test_replay_strips_ros_arguments(ardrone_bag, tmp_path, capsys):
