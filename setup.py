@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Packaging for snet_ros (ament_python): works with ``colcon build`` and ``pip install -e .``."""
 
 from glob import glob
@@ -54,7 +56,7 @@ setup(
             'collector = snet_ros.nodes.collector_node:main',
             'learner = snet_ros.nodes.learner_node:main',
             'replay = snet_ros.tools.replay:main',
-            'snet-demo = snet_ros.nodes.demo:main',
+            'snet-demo = snet_ros.tools.demo:main',
             'snet-replay = snet_ros.tools.replay:main',
             'snet-experiment = snet_ros.tools.experiment:main',
             'snet-inspect = snet_ros.tools.inspect_model:main',

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: SNet's correlation start against the paper's random partition start.
 
 Usage::
@@ -14,9 +16,9 @@ retinas, where the start matters most, are ``bench/bench_scaling.py --target 32|
 """
 
 import argparse
+from pathlib import Path
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Learner node speed: CPU at 2 Hz between trainings, triplet-in to prediction-out latency,
 and whether a retrain on 1000 triplets delays predictions.
 
@@ -26,13 +28,13 @@ triplet -> prediction latency while it learns, and the CPU of the learner and it
 import argparse
 import json
 import os
+from pathlib import Path
 import random
 import subprocess
 import sys
 import tempfile
 import threading
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -62,7 +64,7 @@ def main():
     from std_msgs.msg import Header, String
     from std_srvs.srv import Trigger
 
-    from snet_ros.nodes.triplet_msg import encode
+    from snet_ros.io.triplet_msg import encode
     from snet_ros.sim import ACT_XY, make_environment, make_triplets
 
     env = make_environment('texture', size=256, random_state=0)
@@ -135,8 +137,8 @@ def main():
                 time.sleep(0.2)
             (c1, w1), wall = cpu_total(), time.monotonic() - wall0
             lat, lost = latencies(stream[300:])
-            print(f"online mode, 1000 triplets of 15x15 / 9 RFs / 9 MFs / 81 actions at "
-                  f"{args.online_rate_hz} Hz, from scratch (warm-up 200):")
+            print(f'online mode, 1000 triplets of 15x15 / 9 RFs / 9 MFs / 81 actions at '
+                  f'{args.online_rate_hz} Hz, from scratch (warm-up 200):')
             print(f"  partial_fit per call: p50 {status['update_ms_p50']:.2f} ms, p99 "
                   f"{status['update_ms_p99']:.2f} ms; per triplet: p50 "
                   f"{status['update_ms_per_triplet_p50']:.2f} ms, p99 "

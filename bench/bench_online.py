@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: per-triplet latency of OnlineSNet.partial_fit against batch retraining.
 
 Setting of issue 6: 15x15 retina, 9 RFs, 9 MFs, the 81 ActXY actions. An OnlineSNet starts from

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: stream-decoding a ROS 1 bag through RosbagRecording vs raw AnyReader iteration.
 
 Writes (in a temporary folder) ROS 1 bags of 640x360 images at 30 fps plus nav_msgs/Odometry at
@@ -25,7 +27,7 @@ import tracemalloc
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag1 import Writer
-from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys import Stores, get_typestore
 
 from snet_ros.io.recordings import RosbagRecording
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: replay's decode + triplet stage on a 640x360, 30 fps ROS 1 bag vs raw iteration.
 
 Writes (in a temporary folder, with :func:`bench_recordings.write_bag`) ROS 1 bags of 640x360
@@ -24,8 +26,7 @@ import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_recordings import (best_of, FPS, HEIGHT, raw_pass, traced_peak,  # noqa: E402
-                              WIDTH, write_bag)
+from bench_recordings import FPS, HEIGHT, WIDTH, best_of, raw_pass, traced_peak, write_bag  # noqa: E402
 
 from snet_ros.tools.replay import build_parser, load_triplets  # noqa: E402
 

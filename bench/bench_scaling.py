@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: how the SNet solver's cost grows with Ns, n_sensors and the number of triplets.
 
 Usage::

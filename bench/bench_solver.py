@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Benchmark: SNet solver time to plateau on ExpXY and ExpRZ, against plain Algorithm 1.
 
 Usage::
@@ -25,13 +27,10 @@ the plateau when plain never gets there). Peak memory is tracemalloc's peak duri
 """
 
 import argparse
-import math
+from pathlib import Path
 import time
 import tracemalloc
 import warnings
-from pathlib import Path
-
-import numpy as np
 
 from snet_ros.core import _solver
 from snet_ros.core.errors import ConvergenceWarning
@@ -71,7 +70,7 @@ def _environment():
 
 
 def _peak_mb(make_model, train, val, n_iter=5):
-    """tracemalloc's peak over a short fit of the same model (all arrays exist by then).
+    """Tracemalloc's peak over a short fit of the same model (all arrays exist by then).
 
     Kept apart from the timed fit: tracing every allocation slowed the timed fit 2.4x.
     """

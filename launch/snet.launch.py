@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Launch sim, collector and learner with the parameter files in share/snet_ros/config.
 
 ``ros2 launch snet_ros snet.launch.py [use_sim:=false]``; with ``use_sim:=false`` only the
@@ -8,11 +10,12 @@ collector and learner start (for a real camera and odometry: remap ``camera/imag
 import os
 
 from ament_index_python.packages import get_package_share_directory
-from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+from launch import LaunchDescription
 
 
 def generate_launch_description():

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 # Set up .venv and run the main demo. Extra args are appended to the demo command.
 set -euo pipefail
 

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 # Create or refresh the repo's own virtualenv (.venv) with ROS 2 Jazzy wheels and snet_ros.
 #
 # Idempotent: a stamp in .venv records a hash of the packaging files and of this script; when

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 # Run the test suite in the repo's .venv (created by scripts/setup.sh). Extra args go to pytest,
 # e.g. `bash scripts/test.sh test/core -k rmse`. Exits with pytest's own code (5 = no tests ran).
 set -euo pipefail

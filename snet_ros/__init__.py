@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """snet_ros: a robot grows its own artificial retina and a predictive model of its camera.
 
 Layers (imports run one way only): ``nodes -> io -> core``.

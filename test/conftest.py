@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Shared pytest fixtures for snet_ros.
 
 Tests run both against an editable install (``scripts/test.sh``) and straight from a checkout
@@ -7,7 +9,6 @@ Tests run both against an editable install (``scripts/test.sh``) and straight fr
 
 import errno
 import fcntl
-import os
 from pathlib import Path
 import random
 import sys

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The benchmark scripts still run: their quick modes end cleanly and print their tables.
 
 They are not timed here (timings belong to the scripts, run on a quiet machine); this only

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The package builds with colcon into the layout ``ros2 run snet_ros <node>`` expects."""
 
 import os

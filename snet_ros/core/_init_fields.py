@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """A data-driven start for the receptive fields: pixels grouped by how they co-vary.
 
 The paper starts S at random. On large retinas that start costs most of the fit: every random
@@ -69,7 +71,8 @@ def correlation_partition(images, n_clusters, rng, n_images=2000, n_iter=30):
 
 def _sq_distances(points, centres, points_sq):
     """Squared distances (n, k) from one BLAS product; ``points_sq`` are the points' squared
-    norms. (scipy.cluster.vq.kmeans2 computes them in a plain C loop, many times slower.)"""
+    norms. (scipy.cluster.vq.kmeans2 computes them in a plain C loop, many times slower.)
+    """
     d = points_sq[:, None] - 2.0 * (points @ centres.T)
     d += np.einsum('ij,ij->i', centres, centres)[None, :]
     return np.maximum(d, 0.0, out=d)
@@ -79,7 +82,8 @@ def _kmeans_pp(points, k, rng, points_sq):
     """Greedy k-means++ seeding (Arthur and Vassilvitskii, 2007): each next centre is the best of
     ``2 + log k`` candidates drawn in proportion to the squared distance to the nearest chosen
     centre, best meaning the lowest total squared distance after adding it. One draw per step
-    (plain k-means++) put two of four seeds into one block of a four-block image set."""
+    (plain k-means++) put two of four seeds into one block of a four-block image set.
+    """
     n = points.shape[0]
     n_candidates = 2 + int(np.log(k))
     centres = np.empty((k, points.shape[1]))

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The SNet solver: projected block-coordinate descent on P, M and S (Algorithm 1).
 
 Model (paper eq. 3), for a triplet ``(x, y, a)`` with ``x = i0``, ``y = i1`` and action id ``a``::
@@ -34,8 +36,8 @@ after their blocks ``S`` and ``M`` are rescaled to fixed Frobenius norms and ``P
 the rescaling never changes the loss (Algorithm 1's normalisation, without its side effect).
 """
 
-import time
 from dataclasses import dataclass, field
+import time
 
 import numpy as np
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Keep scipy's own BLAS on one thread while numpy's BLAS runs the large image products.
 
 The PyPI wheels of numpy and scipy each bundle their own OpenBLAS, each with its own thread pool.

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """What every predictor in the package shares: ``rmse`` and ``score`` built on ``predict``."""
 
 import numpy as np

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Baseline predictors of the paper's model comparison (section IV-B, Tables I and II).
 
 * :class:`LinearNNet` -- the one-hidden-layer network of eq. (1) with ``f`` the identity
@@ -28,8 +30,13 @@ from .base import PredictorMixin
 from .errors import ConvergenceWarning
 from .metrics import rmse
 from .persistence import load_npz, save_npz_atomic
-from .validation import check_actions, check_images, check_is_fitted, check_random_state, \
-    check_triplets
+from .validation import (
+    check_actions,
+    check_images,
+    check_is_fitted,
+    check_random_state,
+    check_triplets,
+)
 
 __all__ = ['LinearNNet', 'TanhNNet', 'IdentityPredictor', 'PatchMeanPredictor']
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Prediction error measures of the paper (eq. 4 and Fig. 5)."""
 
 import numpy as np

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The Sensorimotor Network (SNet) estimator, with a scikit-learn-like API."""
 
 import logging
@@ -7,7 +9,7 @@ import warnings
 import numpy as np
 
 from . import _solver
-from .base import json_params, PredictorMixin
+from .base import PredictorMixin, json_params
 from .errors import ConvergenceWarning, ModelFileError
 from .persistence import load_npz, save_npz_atomic
 from .validation import check_images, check_is_fitted, check_random_state, check_triplets

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Online SNet: update S, M and P from each new triplet with bounded memory and forgetting.
 
 The batch solver (:mod:`snet_ros.core._solver`) minimises the loss of eq. (3) over a fixed set of
@@ -53,11 +55,16 @@ import time
 import numpy as np
 
 from . import _solver
-from .base import json_params, PredictorMixin
+from .base import PredictorMixin, json_params
 from .errors import ModelFileError
 from .persistence import load_npz, save_npz_atomic
-from .validation import (check_actions, check_images, check_is_fitted, check_random_state,
-                         check_triplets)
+from .validation import (
+    check_actions,
+    check_images,
+    check_is_fitted,
+    check_random_state,
+    check_triplets,
+)
 
 __all__ = ['OnlineSNet']
 
@@ -425,7 +432,8 @@ class OnlineSNet(PredictorMixin):
     def prequential_rmse_(self):
         """RMSE of each triplet's prediction made before learning from it, forgotten like the
         loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise signals a change
-        of environment; no test set is needed."""
+        of environment; no test set is needed.
+        """
         check_is_fitted(self, 'S_', 'OnlineSNet.prequential_rmse_')
         if self._preq_weight == 0:
             return math.nan

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Atomic, pickle-free ``.npz`` files that carry their kind, format version and config.
 
 Every file the package writes for later loading (models, quantisers, triplet sets, checkpoints)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Train / validation / test split of time-ordered triplets: contiguous time blocks, purged."""
 
 from dataclasses import dataclass

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """A set of sensorimotor triplets ``(i0, i1, q)``: the data every model trains on."""
 
 from dataclasses import dataclass

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Checks at the boundary of the core: they name the caller and the argument."""
 
 import numpy as np

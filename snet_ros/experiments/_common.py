@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """What the experiments share: settings, fitting with timings, progress, JSON-friendly arrays."""
 
 import functools

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Adaptation to a change of environment: online learning against periodic batch retraining.
 
 Issue 6 ("Online learning"). The simulated agent (ActXY protocol, 81 moves) has an SNet fitted
@@ -76,7 +78,8 @@ def _fit_snet(I0, I1, actions, validation=None, **params):
 def _warm_fit(model, train, val, solver, max_iter):
     """The batch solver run from ``model``'s parameters (not from scratch) on ``train``:
     the same solver, settings and early stopping, started where the online learner starts after
-    the switch."""
+    the switch.
+    """
     warm = copy.deepcopy(model)
     warm.max_iter, warm.solver, warm.warm_start = max_iter, solver, True
     with warnings.catch_warnings():
@@ -216,7 +219,7 @@ def run_adaptation(env_a='texture', env_b='dstripes', *, env_size=512, retina_sh
         err = warm.rmse(tests[1].I0, tests[1].I1, tests[1].actions)
         warm_runs.append({'solver': solver, 'test_rmse': float(err), 'n_iter': int(warm.n_iter_),
                           'fit_s': time.perf_counter() - t0})
-        say(f'batch solver {solver!r} on B started from A\'s model: {err:.4f} '
+        say(f"batch solver {solver!r} on B started from A's model: {err:.4f} "
             f'({warm.n_iter_} iterations)')
 
     X = np.concatenate([_take(streams[0], n_before)[0], _take(streams[1], n_after)[0]])

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The model comparison of paper section IV-B (Tables I and II, Figs. 4, 5, 6-10).
 
 Per run ``r`` (seed ``seed + r``): fresh train / validation / test sets from
@@ -17,8 +19,17 @@ from snet_ros.core.metrics import rmse_per_pixel
 from snet_ros.sim import OracleWarpPredictor, get_protocol, make_splits
 from snet_ros.viz import maps
 
-from ._common import (FULL, Progress, environment_label, fit_snet, fit_timed, load_environment,
-                      mean_sd, package_version, to_list)
+from ._common import (
+    FULL,
+    Progress,
+    environment_label,
+    fit_snet,
+    fit_timed,
+    load_environment,
+    mean_sd,
+    package_version,
+    to_list,
+)
 
 __all__ = ['MODEL_NAMES', 'NET_NAMES', 'REFERENCE_NAMES', 'PAPER', 'PROTOTYPE', 'STRIP_ACTIONS',
            'FLOW_ACTIONS', 'run_compare', 'action_id']

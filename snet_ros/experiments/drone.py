@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Sensorimotor development with real data (paper IV-G, Figs. 14 and 15).
 
 A recording (by default the sample bag shipped in ``bags/``; any bag, CSV log or pose folder by
@@ -48,9 +50,9 @@ def default_recording(bags_dir=_BAGS):
 
 def load_triplets(recording, retina_shape=(15, 15), dt_s=0.5, n_bins=4, random_state=0):
     """Triplets of a recording; return ``(triplets, info)`` with the reader's choices."""
+    from snet_ros.io.errors import StreamError
     from snet_ros.io.recordings import RecordingError, open_recording
     from snet_ros.io.triplet_builder import build_triplets
-    from snet_ros.io.errors import StreamError
     try:
         with open_recording(recording) as rec:
             poses = list(rec.poses())

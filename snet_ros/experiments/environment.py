@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Influence of the environment type (paper IV-F, Fig. 12).
 
 SNet (9 RFs, 9 MFs) is fitted under ActXY and ActRZ in three synthetic environments (vertical
@@ -14,8 +16,16 @@ import numpy as np
 from snet_ros.sim import get_protocol, make_splits
 from snet_ros.viz import maps
 
-from ._common import (FULL, Progress, environment_label, fit_snet, load_environment, mean_sd,
-                      package_version, to_list)
+from ._common import (
+    FULL,
+    Progress,
+    environment_label,
+    fit_snet,
+    load_environment,
+    mean_sd,
+    package_version,
+    to_list,
+)
 
 __all__ = ['DEFAULT_ENVIRONMENTS', 'run_environment']
 

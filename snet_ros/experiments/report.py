@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """One self-contained HTML report of all the paper's experiments (``snet-experiment report``).
 
 :func:`make_report` runs the experiments (compare XY and RZ, ExpSize, environment type, drone),
@@ -10,8 +12,8 @@ import base64
 import datetime
 import html
 import json
-import platform
 from pathlib import Path
+import platform
 import time
 
 import numpy as np
@@ -298,11 +300,11 @@ def render_html(results, figs=None, meta=None):
     parts = ['<!DOCTYPE html><html lang="en"><head><meta charset="utf-8">',
              '<meta name="viewport" content="width=device-width, initial-scale=1">',
              '<title>snet_ros experiments report</title>', f'<style>{_CSS}</style></head><body>',
-             '<h1>snet_ros: the SNet paper\'s experiments (TCDS 2016, section IV)</h1>']
+             "<h1>snet_ros: the SNet paper's experiments (TCDS 2016, section IV)</h1>"]
     if quick:
         parts.append('<p class="warn">Quick report: small data sets, few runs and capped '
                      'iterations. The numbers show the pipeline works; they are not the '
-                     'paper\'s protocol. Run without <code>--quick</code> for that.</p>')
+                     "paper's protocol. Run without <code>--quick</code> for that.</p>")
     parts.append('<nav><ul>' + ''.join(f'<li><a href="#{k}">{html.escape(t)}</a></li>'
                                        for k, t in _SECTIONS)
                  + '<li><a href="#reproduce">Settings and reproduction</a></li></ul></nav>')

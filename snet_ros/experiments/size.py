@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """ExpSize (paper IV-E, Fig. 11): 9, 16 and 25 receptive fields with nm = 9.
 
 Every size is fitted on the same data in a run (seed ``seed + r``), so sizes are compared on
@@ -14,8 +16,15 @@ import numpy as np
 from snet_ros.sim import get_protocol, make_splits
 from snet_ros.viz import maps
 
-from ._common import (FULL, Progress, environment_label, fit_snet, load_environment, mean_sd,
-                      package_version)
+from ._common import (
+    FULL,
+    Progress,
+    environment_label,
+    fit_snet,
+    load_environment,
+    mean_sd,
+    package_version,
+)
 from .compare import snet_example
 
 __all__ = ['PAPER_EMPTY', 'EMPTY_DEFINITION', 'empty_rfs', 'run_size']

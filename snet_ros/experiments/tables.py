@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tables made from experiment results, rendered as text (CLI) or HTML (report).
 
 A :class:`Table` holds already formatted cells, so the terminal and the report show the same
@@ -111,7 +113,7 @@ def compare_tables(result):
             rows=rows,
             note=('RMSE is mean ± sample sd over runs (eq. 4, test set); parameter counts are '
                   'means over runs. Paper values are from its own environment image.'
-                  + (' The paper\'s ExpRZ RMSE row is missing from our copy.'
+                  + (" The paper's ExpRZ RMSE row is missing from our copy."
                      if paper['SNet']['rmse'] is None else ''))))
     proto = result.get('prototype', {})
     rows = []
@@ -123,7 +125,7 @@ def compare_tables(result):
     tables.append(Table(
         key=f'compare-{prot}-models', title=f'{exp}: test RMSE of every predictor',
         columns=['model', 'RMSE', 'RMSE / SNet', 'prototype (gravel, 3 seeds)'], rows=rows,
-        note='identity: i1\' = i0; patch mean: i1\' = mean(i0); oracle warp: i0 warped by the '
+        note="identity: i1' = i0; patch mean: i1' = mean(i0); oracle warp: i0 warped by the "
              'true action (pixels from outside i0 get its mean).'))
     rows = []
     for rec in result['runs']:
@@ -140,7 +142,7 @@ def compare_tables(result):
         rows=rows,
         note=(f"SNet beat both nets in {summ['snet_beat_both']} of {summ['runs']} runs; "
               f"RFs contiguous in {summ['rfs_contiguous']} of {summ['runs']} runs "
-              '(each used RF\'s argmax region one 4-connected piece).')))
+              "(each used RF's argmax region one 4-connected piece).")))
     return tables
 
 

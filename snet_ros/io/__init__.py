@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Sensor streams to sensorimotor triplets, without ROS.
 
 The functions read duck-typed messages (rclpy or rosbags ``sensor_msgs/Image``,
@@ -12,12 +14,19 @@ The functions read duck-typed messages (rclpy or rosbags ``sensor_msgs/Image``,
 - :mod:`.recordings`: bags, CSV and pose folders (imported on its own).
 """
 
-from .errors import (ImageFormatError, MotionError, StreamError, TimeOrderError,
-                     UnknownActionError)
-from .images import (compressed_msg_to_gray, gray_to_image_fields, image_msg_to_gray, to_gray,
-                     to_retina)
-from .motion import (Pose, PoseTrack, motion_delta, ned_to_enu, pose_from_ned,
-                     pose_from_odometry, stamp_to_ns, wrap_angle, yaw_from_quaternion)
+from .errors import ImageFormatError, MotionError, StreamError, TimeOrderError, UnknownActionError
+from .images import compressed_msg_to_gray, image_fields, image_msg_to_gray, to_gray, to_retina
+from .motion import (
+                     Pose,
+                     PoseTrack,
+                     motion_delta,
+                     ned_to_enu,
+                     pose_from_ned,
+                     pose_from_odometry,
+                     stamp_to_ns,
+                     wrap_angle,
+                     yaw_from_quaternion,
+)
 from .pairing import FramePairer, PairerStats
 from .quantiser import ActionCoder, KMeans1DResult, MotionQuantiser, kmeans_1d
 from .triplet_builder import BuilderStats, TripletBuilder, TripletRecord, build_triplets
@@ -25,7 +34,7 @@ from .triplet_builder import BuilderStats, TripletBuilder, TripletRecord, build_
 __all__ = [
     'StreamError', 'ImageFormatError', 'MotionError', 'TimeOrderError', 'UnknownActionError',
     'image_msg_to_gray', 'compressed_msg_to_gray', 'to_gray', 'to_retina',
-    'gray_to_image_fields',
+    'image_fields',
     'Pose', 'PoseTrack', 'motion_delta', 'ned_to_enu', 'pose_from_ned', 'pose_from_odometry',
     'stamp_to_ns', 'wrap_angle', 'yaw_from_quaternion',
     'FramePairer', 'PairerStats',

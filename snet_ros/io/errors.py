@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Errors raised while turning sensor streams into triplets.
 
 All derive from :class:`StreamError`, itself a ``ValueError``, so a node can catch one class,

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Camera messages to grayscale arrays, and grayscale frames to retina vectors.
 
 The functions read the standard fields of ``sensor_msgs/msg/Image`` (``height``, ``width``,
@@ -14,7 +16,7 @@ import numpy as np
 from .errors import ImageFormatError
 
 __all__ = ['ENCODINGS', 'image_msg_to_gray', 'compressed_msg_to_gray', 'to_gray', 'to_retina',
-           'gray_to_image_fields']
+           'image_fields', 'WRITE_ENCODINGS']
 
 # encoding -> (numpy base type, channels, channel order for colour or None)
 ENCODINGS = {
@@ -202,27 +204,57 @@ def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
     return small.astype(np.float64).reshape(-1)
 
 
-def gray_to_image_fields(gray01):
-    """Return the fields of a ``mono8`` ``sensor_msgs/Image`` holding ``gray01``.
+#: Encodings :func:`image_fields` writes.
+WRITE_ENCODINGS = ('mono8', 'mono16', '32FC1', 'rgb8', 'bgr8')
+
+
+def image_fields(image, encoding='mono8'):
+    """Return the fields of a ``sensor_msgs/Image`` holding ``image``.
+
+    The one encoder of the package: the sim's camera, the learner's retina images and maps,
+    and the tests all build their messages with it.
 
     Parameters
     ----------
-    gray01 : array-like of shape (height, width)
-        Intensities in [0, 1]; values outside are clipped, NaN becomes 0.
+    image : array-like of shape (height, width) or (height, width, 3)
+        Gray or RGB. ``uint8`` values are taken as they are (0..255); any other dtype is an
+        intensity in [0, 1], clipped for the integer encodings (NaN becomes 0). ``32FC1``
+        keeps float values unclipped, since residuals are signed.
+    encoding : {'mono8', 'mono16', '32FC1', 'rgb8', 'bgr8'}
+        A gray image written as ``rgb8`` / ``bgr8`` repeats its value in all channels.
 
     Returns
     -------
     fields : dict
-        ``height``, ``width``, ``encoding='mono8'``, ``is_bigendian=0``, ``step=width`` and
-        ``data`` (``bytes``, which rclpy's ``uint8[]`` setter accepts quickly), e.g.
-        ``Image(header=header, **gray_to_image_fields(g))``.
+        ``height``, ``width``, ``encoding``, ``is_bigendian=0``, ``step`` and ``data``
+        (``bytes``, which rclpy's ``uint8[]`` setter accepts quickly), e.g.
+        ``Image(header=header, **image_fields(g))``.
     """
-    arr = np.asarray(gray01, dtype=np.float64)
-    if arr.ndim != 2:
-        msg = f'gray_to_image_fields (gray01): expected a 2-D image, got shape {arr.shape}'
+    arr = np.asarray(image)
+    if encoding not in WRITE_ENCODINGS:
+        msg = f'image_fields (encoding): expected one of {WRITE_ENCODINGS}, got {encoding!r}'
         raise ValueError(msg)
-    arr = np.nan_to_num(arr, nan=0.0)
-    u8 = np.rint(np.clip(arr, 0.0, 1.0) * 255.0).astype(np.uint8)
-    height, width = u8.shape
-    return {'height': height, 'width': width, 'encoding': 'mono8', 'is_bigendian': 0,
-            'step': width, 'data': u8.tobytes()}
+    color = arr.ndim == 3 and arr.shape[2] == 3
+    if not (arr.ndim == 2 or color) or (color and encoding not in ('rgb8', 'bgr8')):
+        msg = (f'image_fields (image): expected a 2-D gray image (or H x W x 3 for rgb8 / '
+               f'bgr8), got shape {arr.shape} for {encoding}')
+        raise ValueError(msg)
+    height, width = arr.shape[:2]
+    scale = 1.0 / 255.0 if arr.dtype == np.uint8 else 1.0
+    values = arr.astype(np.float64) * scale
+    if encoding == '32FC1':
+        data, step = np.ascontiguousarray(values, dtype='<f4').tobytes(), 4 * width
+    else:
+        values = np.clip(np.nan_to_num(values, nan=0.0), 0.0, 1.0)
+        if encoding == 'mono16':
+            data, step = np.rint(values * 65535.0).astype('<u2').tobytes(), 2 * width
+        else:
+            u8 = arr if arr.dtype == np.uint8 else np.rint(values * 255.0).astype(np.uint8)
+            if encoding in ('rgb8', 'bgr8'):
+                if not color:
+                    u8 = np.repeat(u8[:, :, None], 3, axis=2)
+                if encoding == 'bgr8':
+                    u8 = u8[:, :, ::-1]
+            data, step = np.ascontiguousarray(u8).tobytes(), width * (3 if u8.ndim == 3 else 1)
+    return {'height': height, 'width': width, 'encoding': encoding, 'is_bigendian': 0,
+            'step': step, 'data': data}

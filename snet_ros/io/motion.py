@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Poses, motion between two poses, and a bounded pose track interpolated at image times.
 
 Conventions follow REP 103: metres, radians, an ENU world frame (x east, y north, z up) and
@@ -6,8 +8,8 @@ Conventions follow REP 103: metres, radians, an ENU world frame (x east, y north
 """
 
 import bisect
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 

@@ -1,7 +1,9 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Subsample a frame stream to pairs of frames about ``dt`` apart, one frame at a time."""
 
-import logging
 from dataclasses import asdict, dataclass
+import logging
 
 from .errors import TimeOrderError
 

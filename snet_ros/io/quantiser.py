@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Continuous moves to discrete action ids: 1-D k-means per axis, then one id per bin combination.
 
 The paper (IV-G) quantises each of the drone's 4 degrees of freedom ``(dx, dy, dz, dyaw)``
@@ -5,9 +7,9 @@ separately into 4 bins with k-means, concatenates the bins, and gives each uniqu
 its own action id (556 triplets gave 95 distinct actions).
 """
 
+from dataclasses import dataclass
 import logging
 import warnings
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -266,7 +268,7 @@ class ActionCoder:
             if self.unknown == 'error':
                 rows = [tuple(combos[c].tolist()) for c in missing[:3]]
                 msg = (f'ActionCoder.encode: {len(missing)} bin combinations were not seen in '
-                       f'fit, e.g. {rows}; use unknown=\'new\' or \'ignore\' to accept them')
+                       f"fit, e.g. {rows}; use unknown='new' or 'ignore' to accept them")
                 raise UnknownActionError(msg)
             if self.unknown == 'new':
                 # new ids in order of first appearance in this call

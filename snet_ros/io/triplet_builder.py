@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Camera and pose streams to sensorimotor triplets ``(i0, i1, q)``, one sample at a time.
 
 Pipeline per kept frame (see :class:`~snet_ros.io.pairing.FramePairer` for which frames are
@@ -8,9 +10,9 @@ frame -> poses interpolated at both frame times (:class:`~snet_ros.io.motion.Pos
 Frames that will not be kept are neither decoded nor resized.
 """
 
-import logging
 from collections import deque
 from dataclasses import asdict, dataclass
+import logging
 from typing import NamedTuple
 
 import numpy as np

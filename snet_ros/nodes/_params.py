@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Declaring and validating node parameters from one table per node.
 
 Each node lists its parameters as :class:`Param` entries (name, default, description, check).

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The Jazzy ``main()`` lifecycle shared by every node of the package."""
 
 import rclpy

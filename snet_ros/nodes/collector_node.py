@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The ``collector`` node: camera + odometry (or MAVLink) to sensorimotor triplets.
 
 Subscribes (names remappable)
@@ -8,13 +10,13 @@ Subscribes (names remappable)
   sensor-data QoS (best effort, which also receives from reliable publishers).
 - ``odom`` (``nav_msgs/Odometry``, ENU as MAVROS / the PX4 bridge publish it), best effort,
   unless ``mavlink_url`` is set: then poses come from that MAVLink stream instead
-  (:mod:`snet_ros.nodes.mavlink_source`: ATTITUDE yaw, LOCAL_POSITION_NED or
+  (:mod:`snet_ros.io.mavlink`: ATTITUDE yaw, LOCAL_POSITION_NED or
   GLOBAL_POSITION_INT position, NED -> ENU).
 
 Publishes
 
 - ``snet/triplets`` (``sensor_msgs/Image`` 32FC1, reliable, depth 100): one message per
-  triplet, encoded as documented in :mod:`snet_ros.nodes.triplet_msg`.
+  triplet, encoded as documented in :mod:`snet_ros.io.triplet_msg`.
 - ``snet/collector_status`` (``std_msgs/String``, JSON, every ``status_period_s``): counters.
 
 The triplets come from :class:`snet_ros.io.TripletBuilder` (pairs ``dt_s`` apart, bilinear or
@@ -32,7 +34,6 @@ import json
 import os
 import threading
 
-import rclpy
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
@@ -42,9 +43,9 @@ from std_msgs.msg import Header, String
 from ..core.errors import ModelFileError
 from ..io import MotionQuantiser, TripletBuilder, stamp_to_ns
 from ..io.images import ENCODINGS as ENCODINGS_INFO
+from ..io.triplet_msg import encode
 from ._params import Param, declare, in_range, non_negative, one_of, positive
 from ._spin import spin_node
-from .triplet_msg import encode
 
 __all__ = ['CollectorNode', 'PARAMS', 'main', 'check_image_header']
 
@@ -133,7 +134,7 @@ class CollectorNode(Node):
                                      self.on_image, qos_profile_sensor_data)
         self.mavlink = None
         if p['mavlink_url']:
-            from .mavlink_source import MavlinkPoseReader
+            from ..io.mavlink import MavlinkPoseReader
             self.mavlink = MavlinkPoseReader(
                 p['mavlink_url'], self.on_pose,
                 lambda: self.get_clock().now().nanoseconds, p['mavlink_time_base'],

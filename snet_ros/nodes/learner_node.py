@@ -1,8 +1,10 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The ``learner`` node: grows an SNet from ``snet/triplets`` and publishes live predictions.
 
 Subscribes
 
-- ``snet/triplets`` (``sensor_msgs/Image``, see :mod:`snet_ros.nodes.triplet_msg`), reliable.
+- ``snet/triplets`` (``sensor_msgs/Image``, see :mod:`snet_ros.io.triplet_msg`), reliable.
 
 Publishes (one message of each per triplet, stamped with the triplet's stamp, time of ``i1``)
 
@@ -34,7 +36,7 @@ something the movement does not explain changed the image.
 
 The model worker
 ----------------
-All fitting runs in a child process (:mod:`snet_ros.nodes.fit_worker`, no ROS in it), so the
+All fitting runs in a child process (:mod:`snet_ros.nodes._fit_worker`, no ROS in it), so the
 executor thread that decodes, predicts and publishes never waits for a fit. The worker dies with
 the node (also after ``kill -9``), and ``destroy_node`` stops it; if it dies, the node logs it
 and starts another at the next status tick.
@@ -79,15 +81,14 @@ included) every ``checkpoint_every`` triplets, on ``snet/save`` and on Ctrl-C. `
 refused.
 """
 
+from collections import deque
 import json
 import os
 import threading
 import time
-from collections import deque
 
-import numpy as np
-import rclpy
 from geometry_msgs.msg import PointStamped
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Image
@@ -96,11 +97,12 @@ from std_srvs.srv import Trigger
 
 from ..core.errors import ModelFileError
 from ..core.model import SNet
+from ..io.images import image_fields
+from ..io.triplet_msg import TripletMsgError, decode
 from ..viz.maps import mf_map, rf_map
+from ._fit_worker import WorkerClient, WorkerError, snet_from_reply
 from ._params import Param, declare, in_range, non_negative, one_of, positive
 from ._spin import spin_node
-from .fit_worker import WorkerClient, WorkerError, snet_from_reply
-from .triplet_msg import TripletMsgError, decode
 
 __all__ = ['LearnerNode', 'PARAMS', 'main']
 
@@ -110,7 +112,7 @@ def _forgetting(value):
 
 
 PARAMS = (
-    Param('mode', 'batch', "batch: retrain SNet every train_every triplets; online: update an "
+    Param('mode', 'batch', 'batch: retrain SNet every train_every triplets; online: update an '
           'OnlineSNet from every triplet', one_of('batch', 'online')),
     Param('model_path', 'snet_model.npz', "checkpoint file (atomic npz), resumed at start; '' "
           'disables checkpoints'),
@@ -154,15 +156,11 @@ PARAMS = (
 
 
 def _float_image(header, values, shape):
-    arr = np.asarray(values, dtype='<f4').reshape(shape)
-    return Image(header=header, height=shape[0], width=shape[1], encoding='32FC1',
-                 is_bigendian=0, step=4 * shape[1], data=arr.tobytes())
+    return Image(header=header, **image_fields(np.asarray(values).reshape(shape), '32FC1'))
 
 
 def _rgb_image(header, rgb):
-    rgb = np.ascontiguousarray(rgb, dtype=np.uint8)
-    return Image(header=header, height=rgb.shape[0], width=rgb.shape[1], encoding='rgb8',
-                 is_bigendian=0, step=3 * rgb.shape[1], data=rgb.tobytes())
+    return Image(header=header, **image_fields(np.asarray(rgb, dtype=np.uint8), 'rgb8'))
 
 
 def _percentiles(values):

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The ``sim`` node: a virtual down-looking camera flying over an environment image.
 
 Publishes (all names remappable)
@@ -26,29 +28,29 @@ of the online learner.
 Frame ``k`` has the stamp ``start + k * time_scale / camera_rate_hz`` seconds, published at
 ``camera_rate_hz`` of wall time: ``time_scale > 1`` runs the flight faster than real time
 (stamps are exact, so pairing downstream is deterministic). The world model (units, frames,
-flights, the external object) is documented in :mod:`snet_ros.nodes.sim_world`.
+flights, the external object) is documented in :mod:`snet_ros.sim.world`.
 """
 
 import json
 import math
 import os
 
-import numpy as np
-import rclpy
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.time import Time
 from sensor_msgs.msg import CompressedImage, Image
 from std_msgs.msg import String
 
+from ..io.images import image_fields
+from ..sim import ENVIRONMENT_NAMES, get_environment
+from ..sim.world import FLIGHTS, CameraFlight
 from ._params import Param, declare, non_negative, one_of, positive
 from ._spin import spin_node
-from ..sim import ENVIRONMENT_NAMES, get_environment
-from .sim_world import FLIGHTS, CameraFlight
 
-__all__ = ['SimNode', 'PARAMS', 'main', 'float_to_image_fields']
+__all__ = ['SimNode', 'PARAMS', 'main']
 
 ENCODINGS = ('mono8', 'rgb8', 'bgr8', 'mono16', '32FC1')
 
@@ -98,25 +100,6 @@ PARAMS = (
           non_negative),
     Param('object_value', 1.0, 'object intensity in [0, 1]', non_negative),
 )
-
-
-def float_to_image_fields(img, encoding):
-    """``sensor_msgs/Image`` fields for a float image in [0, 1] in one of :data:`ENCODINGS`."""
-    img = np.clip(np.asarray(img, dtype=np.float64), 0.0, 1.0)
-    h, w = img.shape
-    if encoding == '32FC1':
-        data, step = img.astype('<f4').tobytes(), 4 * w
-    elif encoding == 'mono16':
-        data, step = np.rint(img * 65535).astype('<u2').tobytes(), 2 * w
-    else:
-        u8 = np.rint(img * 255).astype(np.uint8)
-        if encoding in ('rgb8', 'bgr8'):
-            u8, step = np.repeat(u8[:, :, None], 3, axis=2), 3 * w
-        else:
-            step = w
-        data = u8.tobytes()
-    return {'height': h, 'width': w, 'encoding': encoding, 'is_bigendian': 0, 'step': step,
-            'data': data}
 
 
 class SimNode(Node):
@@ -183,7 +166,7 @@ class SimNode(Node):
             obj.point.z = 1.0
         self.object_pub.publish(obj)
 
-        msg = Image(**float_to_image_fields(img, p['encoding']))
+        msg = Image(**image_fields(img, p['encoding']))
         msg.header.stamp = stamp
         msg.header.frame_id = p['camera_frame_id']
         self.image_pub.publish(msg)

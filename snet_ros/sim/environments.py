@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Environment images for the simulated protocols (paper section IV-A and IV-F).
 
 Built-in images are square float64 arrays in [0, 1], generated from a

@@ -1,9 +1,11 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """A reference predictor that knows each action's true geometry (an upper bound for learners)."""
 
 import numpy as np
 
 from ..core.base import PredictorMixin
-from ..core.validation import check_images, check_actions, check_is_fitted, check_triplets
+from ..core.validation import check_actions, check_images, check_is_fitted, check_triplets
 from .protocols import get_protocol
 from .retina import bilinear, retina_coords
 

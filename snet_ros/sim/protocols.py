@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The paper's two simulated motor spaces, ActXY and ActRZ (section IV-A), and triplet sampling.
 
 Action ids

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """A square (or rectangular) pixel retina that samples an environment image.
 
 Coordinate convention

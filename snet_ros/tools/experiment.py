@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """``snet-experiment``: the paper's experiments from the command line.
 
 Subcommands::
@@ -14,9 +16,9 @@ Tables go to stdout, progress (one line per run and model, with times) to stderr
 
 import argparse
 import json
+from pathlib import Path
 import sys
 import time
-from pathlib import Path
 
 __all__ = ['main', 'build_parser']
 
@@ -171,12 +173,8 @@ _COMMANDS = {'compare': _cmd_compare, 'size': _cmd_size, 'environment': _cmd_env
 
 def main(args=None):
     """Entry point of ``snet-experiment``; returns the exit code."""
-    try:
-        from rclpy.utilities import remove_ros_args
-        argv = remove_ros_args(sys.argv if args is None else ['snet-experiment'] + list(args))
-        argv = argv[1:]
-    except ImportError:  # pragma: no cover - rclpy is optional for this tool
-        argv = sys.argv[1:] if args is None else list(args)
+    from ._cli import command_line_args
+    argv = command_line_args(args)
     parsed = build_parser().parse_args(argv)
     from snet_ros.experiments._common import Progress
     progress = Progress(_stderr)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """``snet-inspect model.npz --out DIR``: draw the maps of a saved SNet model.
 
 Works on any file written by :meth:`snet_ros.core.model.SNet.save`, including the learner
@@ -141,11 +143,8 @@ def inspect_model(path, out_dir, actions=None, threshold=0.25):
 
 def main(args=None):
     """Entry point of ``snet-inspect``; returns the exit code."""
-    try:
-        from rclpy.utilities import remove_ros_args
-        argv = remove_ros_args(sys.argv if args is None else ['snet-inspect'] + list(args))[1:]
-    except ImportError:  # pragma: no cover
-        argv = sys.argv[1:] if args is None else list(args)
+    from ._cli import command_line_args
+    argv = command_line_args(args)
     parser = argparse.ArgumentParser(prog='snet-inspect',
                                      description='Draw the maps of a saved SNet model (.npz).')
     parser.add_argument('model', help='model file written by SNet.save (or the learner node)')

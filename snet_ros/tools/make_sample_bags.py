@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Write the sample recordings of ``bags/`` from the project's own simulator, deterministically.
 
 Run ``python -m snet_ros.tools.make_sample_bags [--out bags] [--seconds 280]``.
@@ -54,9 +56,9 @@ import tempfile
 import cv2
 import numpy as np
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
-from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from scipy.interpolate import CubicSpline
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from snet_ros.io.recordings.ardrone import NAVDATA_MSG, NAVDATA_TYPE
 from snet_ros.sim import make_environment, sample_retina

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Replay a recorded flight into triplets, trained SNets and baselines, and a report.
 
 Usage::
@@ -6,8 +8,7 @@ Usage::
            [--frame world|body] [--sensors 9 16] [--motors 9] [--out DIR] [--json] [--seed 0]
            [--pose-frame ned|enu] [--rate-hz HZ] [--max-iter N] ...
 
-(also ``ros2 run snet_ros replay`` and ``snet-replay``; ROS arguments are stripped with
-``rclpy.utilities.remove_ros_args`` when rclpy is importable).
+(also ``ros2 run snet_ros replay`` and ``snet-replay``; ROS arguments are stripped).
 
 Pipeline
 --------
@@ -50,6 +51,8 @@ import warnings
 
 import numpy as np
 
+from ._cli import command_line_args
+
 __all__ = ['ReplayError', 'build_parser', 'load_replay_model', 'main', 'replay']
 
 
@@ -71,7 +74,7 @@ def build_parser():
     rec.add_argument('--image-topic', help='image topic (bags; default: auto-pick)')
     rec.add_argument('--odom-topic', help='Odometry or Navdata topic (bags; default: auto-pick)')
     rec.add_argument('--pose-frame', choices=('ned', 'enu'),
-                     help='world frame of a pose folder\'s pose file (default: ned)')
+                     help="world frame of a pose folder's pose file (default: ned)")
     rec.add_argument('--rate-hz', type=float, help='frame rate of a pose folder (default: 10)')
     tri = parser.add_argument_group('triplets')
     tri.add_argument('--dt', type=float, default=0.5, help='seconds between the frames of a '
@@ -82,8 +85,8 @@ def build_parser():
     tri.add_argument('--frame', choices=('world', 'body'), default='world',
                      help='frame of (dx, dy) (world)')
     tri.add_argument('--interpolation', choices=('area', 'bilinear'), default='area',
-                     help='resizing to the retina (area: the collector\'s anti-aliased '
-                     'default; bilinear: the paper\'s literal choice)')
+                     help="resizing to the retina (area: the collector's anti-aliased "
+                     "default; bilinear: the paper's literal choice)")
     fit = parser.add_argument_group('models')
     fit.add_argument('--sensors', type=int, nargs='+', default=[9, 16], metavar='K',
                      help='SNet receptive field counts (9 16)')
@@ -103,24 +106,6 @@ def build_parser():
     out.add_argument('--quiet', action='store_true', help='no progress on stderr')
     out.add_argument('--debug', action='store_true', help='tracebacks for internal errors')
     return parser
-
-
-def _strip_ros_args(argv):
-    try:
-        from rclpy.utilities import remove_ros_args
-    except Exception:  # noqa: BLE001 - no (working) rclpy: strip by hand
-        remove_ros_args = None
-    if remove_ros_args is not None:
-        return list(remove_ros_args(args=list(argv)))
-    out, skipping = [], False
-    for arg in argv:
-        if arg == '--ros-args':
-            skipping = True
-        elif skipping and arg == '--':
-            skipping = False
-        elif not skipping:
-            out.append(arg)
-    return out
 
 
 def _check_opts(opts):
@@ -302,8 +287,7 @@ def _stats_from_message(err):
 # models
 
 def _make_models(opts, n_actions, retina):
-    from snet_ros.core.baselines import (IdentityPredictor, LinearNNet, PatchMeanPredictor,
-                                         TanhNNet)
+    from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, TanhNNet
     from snet_ros.core.model import SNet
     cap = {} if opts.max_iter is None else {'max_iter': opts.max_iter}
     models = {}
@@ -577,7 +561,7 @@ def replay(opts, progress=None):
 
 def main(args=None):
     """Entry point of ``replay`` / ``snet-replay``; returns the exit code."""
-    argv = _strip_ros_args(sys.argv[1:] if args is None else args)
+    argv = command_line_args(args)
     parser = build_parser()
     opts = parser.parse_args(argv)
     progress = _Progress(opts.quiet)

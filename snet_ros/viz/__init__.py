@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Pictures of a fitted SNet.
 
 - :mod:`snet_ros.viz.maps`: RF / MF / flow maps and heat maps as uint8 RGB arrays (numpy and

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The paper's figures (Figs. 4-10, 14, 15) with matplotlib, over plain arrays.
 
 matplotlib is imported inside the functions, so importing this module (or :mod:`snet_ros.viz`)
@@ -15,6 +17,7 @@ import io
 import numpy as np
 
 from snet_ros.core.persistence import write_bytes_atomic
+
 from . import maps
 
 __all__ = [

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Cheap maps of a fitted SNet as uint8 RGB arrays (numpy + OpenCV only).
 
 These are what the learner node publishes as ``sensor_msgs/Image`` (``rgb8``), so every function

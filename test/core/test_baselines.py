@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the baseline predictors: linear and tanh networks of eq. (1), references."""
 
 import warnings
@@ -6,8 +8,14 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, \
-    TanhNNet, _forward, _tanh_loss_grad
+from snet_ros.core.baselines import (
+    IdentityPredictor,
+    LinearNNet,
+    PatchMeanPredictor,
+    TanhNNet,
+    _forward,
+    _tanh_loss_grad,
+)
 from snet_ros.core.errors import ConvergenceWarning, ModelFileError, NotFittedError
 
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The correlation start of the receptive fields, and how SNet picks its start."""
 
 import numpy as np

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The SNet estimator: fitting, prediction, determinism, input checks and model files."""
 
 import json

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """OnlineSNet: learning from a stream, bounded memory, forgetting, new actions, files."""
 
 import warnings

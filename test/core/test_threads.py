@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """scipy's bundled BLAS is pinned to one thread during the solves and restored afterwards."""
 
 import numpy as np

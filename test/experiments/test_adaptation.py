@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The adaptation experiment: a switch of environment, online vs periodic batch, honesty check."""
 
 import json

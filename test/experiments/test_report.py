@@ -1,5 +1,8 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The HTML report: figures decode with the expected content, tables match results.json, and a
-real headless browser loads every image."""
+real headless browser loads every image.
+"""
 
 import base64
 from html.parser import HTMLParser

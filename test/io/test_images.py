@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 import array
 from types import SimpleNamespace
 
@@ -6,8 +8,13 @@ import numpy as np
 import pytest
 
 from snet_ros.io.errors import ImageFormatError
-from snet_ros.io.images import (compressed_msg_to_gray, gray_to_image_fields,
-                                image_msg_to_gray, to_gray, to_retina)
+from snet_ros.io.images import (
+    compressed_msg_to_gray,
+    image_fields,
+    image_msg_to_gray,
+    to_gray,
+    to_retina,
+)
 
 RNG = np.random.default_rng(0)
 H, W = 5, 7
@@ -75,7 +82,7 @@ def test_colour_images_become_bt601_gray(encoding, pad):
 def test_real_rclpy_image_message_converts():
     sensor_msgs = pytest.importorskip('sensor_msgs.msg')
     pix = RNG.integers(0, 256, size=(H, W), dtype=np.uint8)
-    msg = sensor_msgs.Image(**gray_to_image_fields(pix / 255.0))
+    msg = sensor_msgs.Image(**image_fields(pix / 255.0))
     assert isinstance(msg.data, array.array)
     np.testing.assert_allclose(image_msg_to_gray(msg), pix / 255.0, atol=1e-6)
 
@@ -130,8 +137,8 @@ def test_area_retina_is_the_block_mean_and_bilinear_is_available():
         to_retina(big, interpolation='nearest')
 
 
-def test_gray_to_image_fields_round_trips_through_image_msg_to_gray():
+def test_image_fields_round_trips_through_image_msg_to_gray():
     g = RNG.random((4, 6))
-    fields = gray_to_image_fields(g)
+    fields = image_fields(g)
     assert fields['encoding'] == 'mono8' and fields['step'] == 6
     np.testing.assert_allclose(image_msg_to_gray(SimpleNamespace(**fields)), g, atol=0.5 / 255)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 import math
 from types import SimpleNamespace
 
@@ -5,9 +7,17 @@ import numpy as np
 import pytest
 
 from snet_ros.io.errors import MotionError, TimeOrderError
-from snet_ros.io.motion import (Pose, PoseTrack, motion_delta, ned_to_enu, pose_from_ned,
-                                pose_from_odometry, stamp_to_ns, wrap_angle,
-                                yaw_from_quaternion)
+from snet_ros.io.motion import (
+    Pose,
+    PoseTrack,
+    motion_delta,
+    ned_to_enu,
+    pose_from_ned,
+    pose_from_odometry,
+    stamp_to_ns,
+    wrap_angle,
+    yaw_from_quaternion,
+)
 
 
 def _quat_yaw(yaw):

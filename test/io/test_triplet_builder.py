@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 import math
 from pathlib import Path
 from types import SimpleNamespace
@@ -7,7 +9,7 @@ import pytest
 
 from snet_ros.core.triplets import Triplets
 from snet_ros.io.errors import StreamError, TimeOrderError
-from snet_ros.io.images import gray_to_image_fields
+from snet_ros.io.images import image_fields
 from snet_ros.io.motion import Pose, PoseTrack, pose_from_ned, yaw_from_quaternion
 from snet_ros.io.quantiser import MotionQuantiser
 from snet_ros.io.triplet_builder import TripletBuilder, build_triplets
@@ -154,7 +156,7 @@ def test_build_triplets_streams_and_decodes_only_kept_frames():
 
     class CountingImage:
         def __init__(self, i, gray):
-            self.i, self._fields = i, gray_to_image_fields(gray)
+            self.i, self._fields = i, image_fields(gray)
             self.__dict__.update({k: v for k, v in self._fields.items() if k != 'data'})
 
         @property

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Fixtures for the node tests: node processes, a listening rclpy node, a colcon install."""
 
 import os

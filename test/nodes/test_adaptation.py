@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Adaptation over the real nodes: the sim switches environment mid-run, the online learner
 recovers.
 
@@ -14,16 +16,16 @@ is not always long enough).
 import json
 import warnings
 
+from geometry_msgs.msg import PointStamped
 import numpy as np
 import pytest
-from geometry_msgs.msg import PointStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
-from snet_ros.nodes.triplet_msg import decode
+from snet_ros.io.triplet_msg import decode
 
 pytestmark = pytest.mark.slow
 

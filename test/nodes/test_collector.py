@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The collector node in its own process: MAVLink vs odometry, bad input, encodings."""
 
 import json
@@ -5,16 +7,16 @@ import math
 import socket
 import time
 
+from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from nav_msgs.msg import Odometry
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
-from snet_ros.nodes.sim_node import float_to_image_fields
-from snet_ros.nodes.sim_world import CameraFlight
-from snet_ros.nodes.triplet_msg import decode
+from snet_ros.io.images import image_fields
+from snet_ros.io.triplet_msg import decode
+from snet_ros.sim.world import CameraFlight
 
 T0_NS = 1000 * 1_000_000_000
 FRAME_NS = 250_000_000  # 4 frames per second of stamps, dt = 0.5 s keeps every other one
@@ -32,7 +34,7 @@ def _stamp(msg, t_ns):
 
 
 def _image_msg(img, t_ns, encoding='mono8'):
-    msg = Image(**float_to_image_fields(img, encoding))
+    msg = Image(**image_fields(img, encoding))
     msg.header.frame_id = 'camera'
     return _stamp(msg, t_ns)
 
@@ -181,7 +183,6 @@ def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json
 @pytest.mark.parametrize('transport', ['compressed'])
 def test_collector_reads_compressed_images(node_procs, listener, transport):
     import cv2
-
     from sensor_msgs.msg import CompressedImage
 
     node_procs.start('collector', 'collector_node', {

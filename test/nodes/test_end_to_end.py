@@ -1,18 +1,20 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Sim, collector and learner as colcon-built executables in three processes over DDS.
 
 One run (module fixture) flies the sim's xy protocol, trains the learner once, then switches the
 sim's external object on and off; the tests read what the learner published.
 """
 
+from geometry_msgs.msg import PointStamped
 import numpy as np
 import pytest
-from geometry_msgs.msg import PointStamped
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from snet_ros.core.model import SNet
-from snet_ros.nodes.triplet_msg import decode
+from snet_ros.io.triplet_msg import decode
 from snet_ros.viz.maps import contiguous_rfs
 
 pytestmark = pytest.mark.slow

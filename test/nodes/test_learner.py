@@ -1,5 +1,8 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The learner node: checkpoints survive kill -9 (the fit worker dies with it), Ctrl-C saves and
-stops the worker, the buffer is bounded; online mode learns and grows new actions."""
+stops the worker, the buffer is bounded; online mode learns and grows new actions.
+"""
 
 import signal
 import time
@@ -12,7 +15,7 @@ from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
 from snet_ros.core.model import SNet
-from snet_ros.nodes.triplet_msg import encode
+from snet_ros.io.triplet_msg import encode
 from snet_ros.sim import ACT_XY, make_environment, make_triplets
 
 SHAPE = (7, 7)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Parameters: YAML defaults match the nodes, bad values are refused; the demo runs."""
 
 from pathlib import Path
@@ -38,7 +40,7 @@ def test_launch_file_compiles():
 @pytest.mark.slow
 def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
     proc = subprocess.run(
-        [sys.executable, '-m', 'snet_ros.nodes.demo', '--duration', '12', '--print-every',
+        [sys.executable, '-m', 'snet_ros.tools.demo', '--duration', '12', '--print-every',
          '2', '--model-path', str(tmp_path / 'm.npz')], capture_output=True, text=True,
         timeout=90, cwd=REPO_ROOT)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -50,7 +52,7 @@ def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id,
 
 
 def test_demo_progress_splits_exafference_by_the_sims_object():
-    from snet_ros.nodes.demo import DT_NS, _exafference_summary
+    from snet_ros.tools.demo import DT_NS, _exafference_summary
 
     stamps = [k * DT_NS for k in range(1, 11)]
     state = {'scores': [(t, 5.0 if k in (4, 5, 6) else 1.0) for k, t in enumerate(stamps)],

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the built-in and file environments."""
 
 from pathlib import Path
@@ -6,8 +8,12 @@ import cv2
 import numpy as np
 import pytest
 
-from snet_ros.sim.environments import (ENVIRONMENT_NAMES, get_environment, load_environment,
-                                       make_environment)
+from snet_ros.sim.environments import (
+    ENVIRONMENT_NAMES,
+    get_environment,
+    load_environment,
+    make_environment,
+)
 
 DATA = Path(__file__).resolve().parents[2] / '..' / 'shared' / 'data'
 GRAVEL = DATA / 'textures' / 'gravel.png'

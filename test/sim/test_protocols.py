@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the ActXY / ActRZ protocols and triplet sampling."""
 
 import numpy as np

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of retina sampling: coordinates, exactness, rotation direction and zoom."""
 
 import numpy as np

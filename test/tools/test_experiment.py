@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """``snet-experiment``: subcommands print the tables, progress goes to stderr, --json works."""
 
 import json

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """``snet-inspect``: draws the maps of a saved SNet, with or without an action grid."""
 
 import cv2

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """replay: recordings -> triplets, models, maps and a report; one-line errors with exit code 2."""
 
 import json
@@ -9,11 +11,11 @@ import sys
 import numpy as np
 import pytest
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys import Stores, get_typestore
 
+from snet_ros.core.splits import split_blocks
 from snet_ros.sim import make_environment
 from snet_ros.tools import make_sample_bags as samples
-from snet_ros.core.splits import split_blocks
 from snet_ros.tools.replay import load_replay_model, main
 
 REPO = Path(__file__).resolve().parents[2]

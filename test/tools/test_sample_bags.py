@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The sample recordings of bags/: small, deterministic, in the documented layouts."""
 
 from pathlib import Path
@@ -104,9 +106,32 @@ def test_generator_is_deterministic(tmp_path, env):
     assert (c / 'bag.mcap').read_bytes() == (d / 'bag.mcap').read_bytes()  # the name is inside
 
 
+def _contents(path):
+    """Topics, per-topic stamps, decoded frames (uint8 levels) and poses of a recording."""
+    with AnyReader([path]) as reader:
+        stamps = {}
+        for conn, t_ns, _ in reader.messages():
+            stamps.setdefault(conn.topic, []).append(t_ns)
+        topics = {name: info.msgtype for name, info in reader.topics.items()}
+    with open_recording(path) as rec:
+        frames = [(t_ns, np.rint(gray * 255.0)) for t_ns, gray in rec.images()]
+        poses = np.array([[p.t_ns, p.x, p.y, p.z, p.yaw] for p in rec.poses()])
+    return topics, stamps, frames, poses
+
+
 @pytest.mark.slow
-def test_regenerating_reproduces_the_shipped_samples_byte_for_byte(tmp_path):
+def test_regenerating_reproduces_the_shipped_samples(tmp_path):
+    # Rendering is floating point, and another CPU rounds a few pixels to the next gray
+    # level, so bytes cannot match across machines: compare what a user reads instead.
     paths = samples.write_samples(tmp_path)
-    assert paths['ardrone'].read_bytes() == (BAGS / samples.ARDRONE_BAG).read_bytes()
-    name = samples.MCAP_BAG + '.mcap'
-    assert (paths['mcap'] / name).read_bytes() == (BAGS / samples.MCAP_BAG / name).read_bytes()
+    for new, shipped in ((paths['ardrone'], BAGS / samples.ARDRONE_BAG),
+                         (paths['mcap'], BAGS / samples.MCAP_BAG)):
+        topics, stamps, frames, poses = _contents(new)
+        topics0, stamps0, frames0, poses0 = _contents(shipped)
+        assert topics == topics0 and stamps == stamps0
+        assert len(frames) == len(frames0) > 0
+        for (t, img), (t0, img0) in zip(frames, frames0):
+            assert t == t0 and img.shape == img0.shape
+            assert np.abs(img - img0).max() <= 1, f'{new.name} frame at {t} ns'
+        assert poses.shape == poses0.shape
+        assert np.allclose(poses, poses0, rtol=0, atol=1e-9)

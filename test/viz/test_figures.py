@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the matplotlib figures (snet_ros.viz.figures): each one saves a valid PNG."""
 
 import cv2
@@ -119,9 +121,9 @@ def test_training_curves_figure_raises_on_empty_history():
 
 
 def test_importing_viz_does_not_import_matplotlib():
+    from pathlib import Path
     import subprocess
     import sys
-    from pathlib import Path
     code = ('import sys; import snet_ros.viz.maps, snet_ros.viz.figures; '
             'assert "matplotlib" not in sys.modules, "matplotlib imported"')
     repo = Path(__file__).resolve().parents[2]

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Tests of the cheap RGB maps (snet_ros.viz.maps)."""
 
 import cv2

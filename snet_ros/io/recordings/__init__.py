@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Recordings read as streams: ROS 1/2 bags, CSV pose logs, image folders with a pose file.
 
 Every reader is a context manager with one lifecycle and the same shape::
@@ -16,7 +18,7 @@ from pathlib import Path
 
 from .csvlog import CsvRecording
 from .errors import RecordingError
-from .posefolder import find_pose_folder, PoseFolderRecording
+from .posefolder import PoseFolderRecording, find_pose_folder
 from .rosbag import RosbagRecording
 
 __all__ = ['CsvRecording', 'open_recording', 'PoseFolderRecording', 'RecordingError',

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Shared lifecycle and time checks of the recording readers."""
 
 from __future__ import annotations

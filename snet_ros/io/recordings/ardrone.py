@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The AR.Drone 2.0 ``ardrone_autonomy/msg/Navdata`` message, for writing bags that carry it.
 
 Reading needs none of this: ROS 1 bags embed their message definitions. Writing a Navdata bag

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Stream a recording kept as a CSV of poses with one image file per row.
 
 Format
@@ -26,9 +28,9 @@ from __future__ import annotations
 import csv
 import math
 
-from ._base import read_gray_file, Recording
-from .errors import RecordingError
 from ..motion import Pose
+from ._base import Recording, read_gray_file
+from .errors import RecordingError
 
 __all__ = ['COLUMNS', 'CsvRecording']
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Stream an image folder with a pose file, the way public drone datasets ship (TartanAir).
 
 Layout
@@ -26,10 +28,10 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-from ._base import check_finite_pose, read_gray_file, Recording
-from .errors import RecordingError
 from ..errors import MotionError
 from ..motion import Pose, pose_from_ned, yaw_from_quaternion
+from ._base import Recording, check_finite_pose, read_gray_file
+from .errors import RecordingError
 
 __all__ = ['find_pose_folder', 'IMAGE_SUFFIXES', 'PoseFolderRecording']
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Stream images and poses out of ROS 1 (``.bag``) and ROS 2 (sqlite3 / mcap) bags.
 
 Built on rosbags' ``AnyReader``. ROS 1 bags carry their message definitions, so custom types
@@ -43,13 +45,13 @@ from rosbags.highlevel.anyreader import AnyReaderError
 from rosbags.rosbag1 import ReaderError as Reader1Error
 from rosbags.rosbag2 import ReaderError as Reader2Error
 from rosbags.serde import SerdeError
-from rosbags.typesys import get_typestore, Stores, TypesysError
+from rosbags.typesys import Stores, TypesysError, get_typestore
 
-from ._base import check_finite_pose, Recording, StrictlyIncreasing
-from .errors import RecordingError
 from ..errors import ImageFormatError, StreamError
 from ..images import to_gray
 from ..motion import Pose, pose_from_odometry, stamp_to_ns, wrap_angle
+from ._base import Recording, StrictlyIncreasing, check_finite_pose
+from .errors import RecordingError
 
 __all__ = ['IMAGE_TYPES', 'NAVDATA_TYPE', 'ODOMETRY_TYPE', 'RosbagRecording']
 

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Builders of small recordings (ROS 1 / ROS 2 bags, CSV logs, pose folders) in tmp_path."""
 
 import math
@@ -7,10 +9,12 @@ import cv2
 import numpy as np
 import pytest
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
-from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from snet_ros.io.recordings.ardrone import NAVDATA_MSG, NAVDATA_TYPE as NAVDATA
+from snet_ros.io.recordings.ardrone import NAVDATA_MSG
+from snet_ros.io.recordings.ardrone import NAVDATA_TYPE as NAVDATA
 
 
 def frame(k, height=6, width=8):

@@ -1,10 +1,12 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The CSV pose log reader: happy path and each malformed case."""
 
 import cv2
 import numpy as np
 import pytest
 
-from snet_ros.io.recordings import CsvRecording, open_recording, RecordingError
+from snet_ros.io.recordings import CsvRecording, RecordingError, open_recording
 
 HEADER = 't,image,x,y,z,yaw\n'
 

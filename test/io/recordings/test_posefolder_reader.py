@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The image-folder-plus-pose-file reader (TartanAir layout)."""
 
 import math
@@ -6,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from snet_ros.io.recordings import open_recording, PoseFolderRecording, RecordingError
+from snet_ros.io.recordings import PoseFolderRecording, RecordingError, open_recording
 
 
 def write_folder(tmp_path, n_images=4, n_lines=6, line=None):

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The readers on the shared real data (skipped when ../shared/data is absent)."""
 
 import math

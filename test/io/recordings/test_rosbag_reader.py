@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """Round trips through ROS 1 and ROS 2 bags written with rosbags, and their failures."""
 
 import logging
@@ -5,9 +7,9 @@ import math
 
 import numpy as np
 import pytest
-from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys import Stores, get_typestore
 
-from snet_ros.io.recordings import open_recording, RecordingError, RosbagRecording
+from snet_ros.io.recordings import RecordingError, RosbagRecording, open_recording
 
 T0 = 1_700_000_000_000_000_000
 

@@ -1,10 +1,12 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The learner's model worker: SNet fits and OnlineSNet updates in a separate process.
 
 The learner node hands every heavy computation to one child process, so its executor thread
 only decodes, predicts and publishes, and a retrain cannot delay a prediction (the GIL is not
 shared). This module has both sides and imports no ROS:
 
-- :class:`WorkerClient` (in the node): starts ``python -m snet_ros.nodes.fit_worker`` with
+- :class:`WorkerClient` (in the node): starts ``python -m snet_ros.nodes._fit_worker`` with
   :class:`subprocess.Popen` (fork + exec: the node's rclpy / DDS threads are never forked), talks
   to it over two pipes with :class:`multiprocessing.connection.Connection` framing (pickled
   dicts of numpy arrays), and dispatches the replies from a reader thread.
@@ -49,6 +51,7 @@ import ctypes
 import itertools
 import logging
 import math
+from multiprocessing.connection import Connection
 import os
 import signal
 import subprocess
@@ -56,7 +59,6 @@ import sys
 import threading
 import time
 import warnings
-from multiprocessing.connection import Connection
 
 import numpy as np
 
@@ -113,7 +115,7 @@ class WorkerClient:
         child_env['PYTHONPATH'] = os.pathsep.join(
             [root] + [p for p in child_env.get('PYTHONPATH', '').split(os.pathsep) if p])
         self.proc = subprocess.Popen(
-            [sys.executable, '-m', 'snet_ros.nodes.fit_worker', str(os.getpid())],
+            [sys.executable, '-m', 'snet_ros.nodes._fit_worker', str(os.getpid())],
             stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=child_env, close_fds=True)
         self._tx = Connection(os.dup(self.proc.stdin.fileno()), readable=False)
         self._rx = Connection(os.dup(self.proc.stdout.fileno()), writable=False)
@@ -373,7 +375,7 @@ class _Worker:
 
 
 def main(argv=None):
-    """The worker process: ``python -m snet_ros.nodes.fit_worker PARENT_PID``."""
+    """The worker process: ``python -m snet_ros.nodes._fit_worker PARENT_PID``."""
     argv = sys.argv[1:] if argv is None else argv
     parent_pid = int(argv[0]) if argv else os.getppid()
     signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The snet/triplets encoding: round trips and refusals."""
 
 import types
@@ -5,7 +7,7 @@ import types
 import numpy as np
 import pytest
 
-from snet_ros.nodes.triplet_msg import META_LEN, TripletMsgError, decode, encode_fields
+from snet_ros.io.triplet_msg import META_LEN, TripletMsgError, decode, encode_fields
 
 
 def _msg(fields, sec=12, nanosec=5):

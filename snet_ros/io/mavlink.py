@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """4-DoF poses from a MAVLink stream (pymavlink), without ROS.
 
 ``ATTITUDE`` gives the yaw; ``LOCAL_POSITION_NED`` (preferred once seen) or
@@ -17,8 +19,8 @@ import logging
 import math
 import threading
 
-from ..io.errors import MotionError
-from ..io.motion import pose_from_ned
+from .errors import MotionError
+from .motion import pose_from_ned
 
 __all__ = ['MavlinkPoseReader', 'MAVLINK_TYPES']
 
@@ -57,7 +59,7 @@ class MavlinkPoseReader:
         self.now_ns = now_ns
         self.time_base = time_base
         self.offset_ns = int(round(float(offset_s) * 1e9))
-        self.counts = {name: 0 for name in MAVLINK_TYPES}
+        self.counts = dict.fromkeys(MAVLINK_TYPES, 0)
         self.counts.update(bad=0, no_yaw=0)
         self._conn = mavutil.mavlink_connection(url, source_system=255)
         self._yaw = None

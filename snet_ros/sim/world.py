@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """The sim node's world, without ROS: a down-looking camera flying over an environment image.
 
 Frames and units
@@ -40,7 +42,8 @@ import math
 import numpy as np
 
 from ..core.validation import check_random_state
-from ..sim import get_environment, sample_retina
+from .environments import get_environment
+from .retina import sample_retina
 
 __all__ = ['FLIGHTS', 'CameraFlight', 'FlightState']
 

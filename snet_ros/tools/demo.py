@@ -1,3 +1,5 @@
+# SPDX-FileCopyrightText: 2026 snet_ros contributors
+# SPDX-License-Identifier: Apache-2.0
 """``snet-demo``: sim, collector and learner as three processes, with live progress.
 
 For machines without ``ros2 launch``. Each node runs as ``python -m snet_ros.nodes.<node>`` in
@@ -31,7 +33,7 @@ DT_NS = 500_000_000
 
 
 def _parse(argv):
-    from rclpy.utilities import remove_ros_args
+    from ._cli import command_line_args
 
     parser = argparse.ArgumentParser(prog='snet-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--duration', type=float, default=90.0, help='seconds to run')
@@ -45,7 +47,7 @@ def _parse(argv):
     parser.add_argument('--mode', choices=('batch', 'online'), default='batch',
                         help='learner mode: batch retraining or online updates')
     parser.add_argument('--print-every', type=float, default=3.0)
-    return parser.parse_args(remove_ros_args(argv)[1:])
+    return parser.parse_args(command_line_args(argv[1:]))
 
 
 def _params(params):
@@ -102,8 +104,8 @@ def main(args=None):
     print(f"snet-demo: ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']}, logs in {workdir}")
     procs, model_path = _start_nodes(args, workdir)
 
-    import rclpy
     from geometry_msgs.msg import PointStamped
+    import rclpy
     from rclpy.executors import ExternalShutdownException
     from std_msgs.msg import String
 
@@ -151,7 +153,7 @@ def _print_model(model_path, workdir):
         print(f'snet-demo: stopped; no model was saved (see the logs in {workdir})')
         return
     from ..core.errors import ModelFileError
-    from ..tools.inspect_model import load_any_model
+    from .inspect_model import load_any_model
     try:
         load_any_model(model_path)
     except ModelFileError as err:
