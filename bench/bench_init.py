@@ -26,7 +26,8 @@ from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
 from snet_ros.sim import get_environment, make_splits
 
-_GRAVEL = Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures' / 'gravel.png'
+_GRAVEL = (Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures'
+           / 'gravel.png')
 # side: (n_sensors, training triplets per action, environment size)
 SIZES = {7: (4, 20, 256), 9: (6, 20, 256), 15: (9, 100, 1024)}
 
@@ -81,9 +82,10 @@ def main(args=None):
                           f'{r["ratio"]:>8.3f}{r["partition_s"]:>10.1f}{r["correlation_s"]:>10.1f}',
                           flush=True)
         ratios = np.array(ratios)
-        print(f'{side}x{side}: correlation start lower in {int(np.sum(ratios < 0.999))}, higher in '
-              f'{int(np.sum(ratios > 1.001))} of {ratios.size} (within 0.1% otherwise); median '
-              f'ratio {np.median(ratios):.4f}, best {ratios.min():.3f}, worst {ratios.max():.3f}')
+        print(f'{side}x{side}: correlation start lower in {int(np.sum(ratios < 0.999))}, '
+              f'higher in {int(np.sum(ratios > 1.001))} of {ratios.size} (within 0.1% otherwise); '
+              f'median ratio {np.median(ratios):.4f}, best {ratios.min():.3f}, '
+              f'worst {ratios.max():.3f}')
     return 0
 
 

@@ -1,7 +1,9 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Learner node speed: CPU at 2 Hz between trainings, triplet-in to prediction-out latency,
-and whether a retrain on 1000 triplets delays predictions.
+"""Learner node speed: CPU, latency and retraining.
+
+CPU at 2 Hz between trainings, triplet-in to prediction-out latency, and whether a retrain on 1000
+triplets delays predictions.
 
 Runs the learner as its own process (``python -m snet_ros.nodes.learner_node``) in a private
 ROS domain on localhost and feeds it 15x15 triplets of the simulated ActXY protocol over DDS.

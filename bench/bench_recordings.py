@@ -36,7 +36,7 @@ IMAGE_TOPIC, ODOM_TOPIC = '/ardrone/front/image_raw', '/ardrone/odometry'
 
 
 def write_bag(path, seconds, encoding):
-    """A ROS 1 bag of ``seconds`` of 30 fps images and 30 Hz odometry."""
+    """Write a ROS 1 bag of ``seconds`` of 30 fps images and 30 Hz odometry."""
     ts = get_typestore(Stores.ROS1_NOETIC)
     t = ts.types
     channels = 3 if encoding == 'rgb8' else 1
@@ -103,7 +103,7 @@ def poses_pass(path):
 
 
 def best_of(repeats, func, *args):
-    """The fastest of ``repeats`` runs (the machine is shared; the minimum is the least noisy)."""
+    """Return the fastest of ``repeats`` runs (on a shared machine the minimum is least noisy)."""
     runs = [func(*args) for _ in range(repeats)]
     return min(runs, key=lambda run: run[0])
 

@@ -159,7 +159,7 @@ def _fit_curve(train, val, ns, nm, budget_s=None, max_iter=500):
 
 
 def threads_ratio(env, side=32, ns=36, nm=16, n_iter=3, repeats=2):
-    """A short fit with scipy's BLAS pinned to one thread (default) against unpinned.
+    """Time a short fit with scipy's BLAS pinned to one thread (default) against unpinned.
 
     The two alternate, ``repeats`` times each, and the fastest of each counts, so that neither
     pays alone for the first fit's warm-up.

@@ -37,7 +37,8 @@ from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
 from snet_ros.sim import load_environment, make_environment, make_splits
 
-_GRAVEL = Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures' / 'gravel.png'
+_GRAVEL = (Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures'
+           / 'gravel.png')
 
 
 class _Counter:

@@ -29,6 +29,7 @@ ROS_PACKAGES=(
     ros-jazzy-std-srvs
     colcon-common-extensions
     pytest
+    ruff
 )
 
 log() { echo "[setup] $*"; }

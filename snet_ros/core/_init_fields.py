@@ -63,15 +63,17 @@ def correlation_partition(images, n_clusters, rng, n_images=2000, n_iter=30):
         members = np.zeros((n_clusters, n_pixels))
         members[labels, np.arange(n_pixels)] = 1.0
         counts = members.sum(axis=1)
-        sums = members @ profiles                   # one BLAS product; np.add.at was the bottleneck
+        sums = members @ profiles                   # one BLAS product, not a scatter (np.add.at)
         filled = counts > 0                         # an empty group keeps its centre
         centres[filled] = sums[filled] / counts[filled, None]
     return _fill_empty(labels, profiles, centres, n_clusters)
 
 
 def _sq_distances(points, centres, points_sq):
-    """Squared distances (n, k) from one BLAS product; ``points_sq`` are the points' squared
-    norms. (scipy.cluster.vq.kmeans2 computes them in a plain C loop, many times slower.)
+    """Return the squared distances (n, k) of ``points`` to ``centres``.
+
+    ``points_sq`` are the points' squared norms. One BLAS product, not a per-pair loop (as
+    scipy.cluster.vq.kmeans2 has), because k-means calls this once per iteration.
     """
     d = points_sq[:, None] - 2.0 * (points @ centres.T)
     d += np.einsum('ij,ij->i', centres, centres)[None, :]
@@ -79,10 +81,12 @@ def _sq_distances(points, centres, points_sq):
 
 
 def _kmeans_pp(points, k, rng, points_sq):
-    """Greedy k-means++ seeding (Arthur and Vassilvitskii, 2007): each next centre is the best of
-    ``2 + log k`` candidates drawn in proportion to the squared distance to the nearest chosen
-    centre, best meaning the lowest total squared distance after adding it. One draw per step
-    (plain k-means++) put two of four seeds into one block of a four-block image set.
+    """Seed k-means by greedy k-means++ (Arthur and Vassilvitskii, 2007).
+
+    Each next centre is the best of ``2 + log k`` candidates drawn in proportion to the squared
+    distance to the nearest chosen centre, best meaning the lowest total squared distance after
+    adding it. One draw per step (plain k-means++) put two of four seeds into one block of a
+    four-block image set.
     """
     n = points.shape[0]
     n_candidates = 2 + int(np.log(k))

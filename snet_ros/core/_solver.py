@@ -31,8 +31,9 @@ projected gradient steps with a backtracking line search that enforces the suffi
 condition of projected gradient,
 ``L(S+) <= L(S) + <grad, S+ - S> + ||S+ - S||^2 / (2 eta)``, which guarantees descent.
 
-Gauge: ``(S, P) -> (S / c, c^2 P)`` and ``(M, P) -> (M / c, c P)`` leave every prediction unchanged;
-after their blocks ``S`` and ``M`` are rescaled to fixed Frobenius norms and ``P`` compensates, so
+Gauge: ``(S, P) -> (S / c, c^2 P)`` and ``(M, P) -> (M / c, c P)`` leave every prediction
+unchanged; after their blocks ``S`` and ``M`` are rescaled to fixed Frobenius norms and ``P``
+compensates, so
 the rescaling never changes the loss (Algorithm 1's normalisation, without its side effect).
 """
 
@@ -109,11 +110,11 @@ class SolverData:
 
     def codes(self, S):
         """``(O0, O1) = (X S^T, Y S^T)`` in float64, each C-contiguous (n, ns); one product."""
-        O = np.empty((self.ZT.shape[1], S.shape[0]))
-        O[...] = (S.astype(self.ZT.dtype) @ self.ZT).T
-        O += S @ self.mean
+        both = np.empty((self.ZT.shape[1], S.shape[0]))
+        both[...] = (S.astype(self.ZT.dtype) @ self.ZT).T
+        both += S @ self.mean
         n = self.n_samples
-        return O[:n], O[n:]
+        return both[:n], both[n:]
 
     def back_project(self, C):
         """``C^T [X; Y]`` for ``C`` of shape (2 n, ns), in float64, shape (ns, Ns); one product."""
@@ -182,7 +183,7 @@ class SolverState:
 
 def init_state(n_pixels, n_actions, n_sensors, n_motors, rng, noise=0.01,
                init='partition', s_norm=3.0, m_norm=9.0, images=None):
-    """Starting point.
+    """Build the starting point.
 
     ``init='partition'`` puts each pixel in one random receptive field and each action in one
     random movement field, plus uniform noise of relative size ``noise``; ``'uniform'`` draws every
@@ -224,8 +225,8 @@ def action_predictors(M, P):
     return (M @ P.reshape(P.shape[0], -1)).reshape(M.shape[0], P.shape[1], P.shape[2])
 
 
-def _per_action(O, Pa, bounds, transpose):
-    """Row ``n`` of ``O`` times ``P^{a_n}^T`` (``transpose=True``) or ``P^{a_n}``, shape (n, ns).
+def _per_action(codes, Pa, bounds, transpose):
+    """Row ``n`` of ``codes`` times ``P^{a_n}^T`` (``transpose=True``) or ``P^{a_n}``, (n, ns).
 
     Equal-sized action segments (the simulated protocols) go through one batched matmul; any
     other layout loops over the segments.
@@ -233,12 +234,12 @@ def _per_action(O, Pa, bounds, transpose):
     counts = np.diff(bounds)
     mats = Pa.transpose(0, 2, 1) if transpose else Pa
     if counts.size and np.all(counts == counts[0]):
-        ns = O.shape[1]
-        return np.matmul(O.reshape(counts.size, counts[0], ns), mats).reshape(O.shape)
-    out = np.empty_like(O)
+        ns = codes.shape[1]
+        return np.matmul(codes.reshape(counts.size, counts[0], ns), mats).reshape(codes.shape)
+    out = np.empty_like(codes)
     for a in np.flatnonzero(counts):
         lo, hi = bounds[a], bounds[a + 1]
-        out[lo:hi] = O[lo:hi] @ mats[a]
+        out[lo:hi] = codes[lo:hi] @ mats[a]
     return out
 
 
@@ -267,7 +268,7 @@ def code_stats(S, data):
 
 
 def loss_from_stats(G, Pa, A, B, yy):
-    """The objective from the code statistics (no image is touched).
+    """Return the objective from the code statistics (no image is touched).
 
     Written with matrix products only (no einsum): the online learner calls it several times
     per triplet, where einsum's overhead would dominate.
@@ -311,8 +312,9 @@ def predict_images(S, Pa, X, bounds):
 
 
 def loss_from_codes(O0, O1, Pa, G, data):
-    """The loss from the codes: ``1/2 sum_n (u^T G u - 2 u^T o1) + 1/2 ||Y||^2``, ``u = P^a o0``.
+    """Return the loss from the codes (no image is touched).
 
+    ``1/2 sum_n (u^T G u - 2 u^T o1) + 1/2 ||Y||^2`` with ``u = P^a o0``.
     Returns ``(loss, U, UG)`` so that the gradient can reuse the pieces.
     """
     U = _per_action(O0, Pa, data.bounds, transpose=True)
@@ -610,7 +612,7 @@ def minimise_joint(state, data, n_steps, maxcor=30):
 
 
 def gauge_M(M, P, m_norm):
-    """Rescale ``M`` to Frobenius norm ``m_norm`` in place; ``P`` compensates (same predictions)."""
+    """Rescale ``M`` to Frobenius norm ``m_norm`` in place; ``P`` compensates (same output)."""
     c = np.linalg.norm(M) / m_norm
     if c > 0:
         M /= c
@@ -618,7 +620,7 @@ def gauge_M(M, P, m_norm):
 
 
 def gauge_S(S, P, s_norm):
-    """Rescale ``S`` to Frobenius norm ``s_norm`` in place; ``P`` compensates (same predictions)."""
+    """Rescale ``S`` to Frobenius norm ``s_norm`` in place; ``P`` compensates (same output)."""
     c = np.linalg.norm(S) / s_norm
     if c > 0:
         S /= c

@@ -346,7 +346,7 @@ class _NNet(PredictorMixin):
         return _forward(self.W1_, self.W2_, I0, actions, self._activation)[1]
 
     def parameter_counts(self, threshold=1e-3):
-        """Counts over ``W1_`` and ``W2_`` (bias terms included), as in Tables I and II.
+        """Count the weights of ``W1_`` and ``W2_`` (bias terms included), as in Tables I and II.
 
         Returns
         -------

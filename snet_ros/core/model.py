@@ -39,9 +39,9 @@ class SNet(PredictorMixin):
     """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
 
     Predicts the image after a move as ``i1' = S^T (sum_j M[q, j] P_j) S i0`` (paper eq. 2-3) and
-    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with Algorithm 1:
-    sequential projected gradient on P, M and S, the Frobenius norms of S and M held fixed.
-    See :mod:`snet_ros.core._solver` for the step rules.
+    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with the
+    paper's Algorithm 1: sequential projected gradient on P, M and S, the Frobenius norms of S
+    and M held fixed. See :mod:`snet_ros.core._solver` for the step rules.
 
     Parameters
     ----------
@@ -167,7 +167,7 @@ class SNet(PredictorMixin):
                     'time_budget_s')
 
     def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+        """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):

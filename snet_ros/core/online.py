@@ -190,7 +190,7 @@ class OnlineSNet(PredictorMixin):
     # -- configuration ----------------------------------------------------------------------------
 
     def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+        """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         params = json_params(self, self._PARAM_NAMES)
         for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
                      's_steps', 'warmup'):
@@ -272,7 +272,7 @@ class OnlineSNet(PredictorMixin):
 
     @classmethod
     def from_batch(cls, model, I0=None, I1=None, actions=None, **params):
-        """An online model that starts from a fitted :class:`SNet` (or OnlineSNet) ``model``.
+        """Start an online model from a fitted :class:`SNet` (or OnlineSNet) ``model``.
 
         Parameters
         ----------
@@ -430,9 +430,10 @@ class OnlineSNet(PredictorMixin):
 
     @property
     def prequential_rmse_(self):
-        """RMSE of each triplet's prediction made before learning from it, forgotten like the
-        loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise signals a change
-        of environment; no test set is needed.
+        """RMSE of each triplet's prediction made before learning from it.
+
+        Forgotten like the loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise
+        signals a change of environment; no test set is needed.
         """
         check_is_fitted(self, 'S_', 'OnlineSNet.prequential_rmse_')
         if self._preq_weight == 0:
@@ -491,7 +492,7 @@ class OnlineSNet(PredictorMixin):
         self._yy += float(np.dot(w, np.einsum('ij,ij->i', Y, Y)))
 
     def _update_P_M(self):
-        """A few FISTA steps on P, then on M, of the forgotten loss (from the statistics)."""
+        """Take a few FISTA steps on P, then on M, of the forgotten loss (from the statistics)."""
         G = self.S_ @ self.S_.T
         A, B = self.code_xx_, self.code_xy_
         P = self.P_
@@ -503,7 +504,7 @@ class OnlineSNet(PredictorMixin):
         _solver.gauge_M(self.M_, self.P_, self._m_norm())
 
     def buffer_data(self):
-        """The buffer in stream order: ``(I0, I1, actions, weights)``.
+        """Return the buffer in stream order: ``(I0, I1, actions, weights)``.
 
         ``weights[i] = forgetting^(n_seen_ - 1 - index_i)``, 1 for the newest triplet.
         """
@@ -599,7 +600,7 @@ class OnlineSNet(PredictorMixin):
         return self._buf_len >= self.warmup or self.n_s_steps_ > 0
 
     def to_snet(self):
-        """A fitted :class:`SNet` holding a copy of the current S, M and P."""
+        """Return a fitted :class:`SNet` holding a copy of the current S, M and P."""
         from .model import SNet
         check_is_fitted(self, 'S_', 'OnlineSNet.to_snet')
         model = SNet(self.n_sensors, self.n_motors, n_actions=self.n_actions_,

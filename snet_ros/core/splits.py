@@ -35,7 +35,7 @@ class Split:
     note: str
 
     def as_dict(self):
-        """Counts and the block layout, for the report."""
+        """Return the counts and the block layout, for the report."""
         return {'method': 'contiguous time blocks, purged at boundaries',
                 'n_train': int(self.train.size), 'n_val': int(self.val.size),
                 'n_test': int(self.test.size), 'n_purged': int(self.purged.size),

@@ -45,7 +45,7 @@ class Progress:
             self.sink(text)
 
     def child(self, prefix):
-        """A Progress with the same clock and sink and a longer prefix."""
+        """Return a Progress with the same clock and sink and a longer prefix."""
         out = Progress(self.sink, self.prefix + prefix)
         out.t0 = self.t0
         return out
@@ -78,7 +78,7 @@ def fit_snet(train, val, n_sensors=9, n_motors=9, seed=0, max_iter=500):
 
 
 def to_list(arr, digits=6):
-    """An array as nested lists of floats rounded to ``digits`` significant places."""
+    """Return an array as nested lists of floats rounded to ``digits`` significant places."""
     arr = np.asarray(arr, dtype=np.float64)
     return np.vectorize(lambda v: float(f'{v:.{digits}g}'), otypes=[float])(arr).tolist() \
         if arr.size else arr.tolist()
@@ -94,7 +94,7 @@ def mean_sd(values):
 
 
 def package_version():
-    """The installed snet_ros version, or the one in setup.py for a source checkout."""
+    """Return the installed snet_ros version, or the one in setup.py for a source checkout."""
     try:
         from importlib.metadata import PackageNotFoundError, version
         try:
@@ -128,7 +128,7 @@ def load_environment(spec, size=1024, seed=0):
 
 
 def environment_label(spec):
-    """A short, JSON-friendly name for an environment spec (name or path)."""
+    """Return a short, JSON-friendly name for an environment spec (name or path)."""
     if isinstance(spec, np.ndarray):
         return f'array {spec.shape[0]}x{spec.shape[1]}'
     return str(spec)

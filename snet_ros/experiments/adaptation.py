@@ -76,9 +76,10 @@ def _fit_snet(I0, I1, actions, validation=None, **params):
 
 
 def _warm_fit(model, train, val, solver, max_iter):
-    """The batch solver run from ``model``'s parameters (not from scratch) on ``train``:
-    the same solver, settings and early stopping, started where the online learner starts after
-    the switch.
+    """Run the batch solver from ``model``'s parameters (not from scratch) on ``train``.
+
+    It uses the same solver, settings and early stopping, started where the online learner
+    starts after the switch.
     """
     warm = copy.deepcopy(model)
     warm.max_iter, warm.solver, warm.warm_start = max_iter, solver, True
@@ -324,8 +325,10 @@ def run_plateau_check(env='texture', *, env_size=512, retina_shape=(15, 15), n_s
                       batch_solvers=('fast', 'alternating'), online_params=None,
                       s_blocks=('S', 'joint'), refine_rounds=0, refine_tol=1e-4,
                       refine_patience=5, seed=0, progress=None):
-    """Online with ``forgetting=1`` and an all-holding buffer, fed the training set ``passes``
-    times, against the batch solver's plateau on the same data.
+    """Compare the online learner, fed ``passes`` times, with the batch solver's plateau.
+
+    The online learner runs with ``forgetting=1`` and an all-holding buffer and is fed the
+    training set ``passes`` times; the batch plateau is on the same data.
 
     The batch model is fitted with early stopping on a validation set, once per solver in
     ``batch_solvers``, and the lowest test RMSE is the plateau; all are scored on a test set.
@@ -414,7 +417,7 @@ def _fmt_t(value, n_after):
 
 
 def format_report(res, plateau=None):
-    """The printed summary of :func:`run_adaptation` (and :func:`run_plateau_check`)."""
+    """Format the printed summary of :func:`run_adaptation` (and :func:`run_plateau_check`)."""
     c, ref = res['config'], res['reference']
     rows = [f"Adaptation {c['env_a']} -> {c['env_b']} ({c['retina_shape'][0]}x"
             f"{c['retina_shape'][1]}, {c['n_sensors']} RFs, {c['n_motors']} MFs, ActXY, "

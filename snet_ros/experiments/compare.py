@@ -60,7 +60,7 @@ FLOW_ACTIONS = {'xy': [(4, 4), (4, 0), (0, 4), (-4, 0), (0, -4), (-4, -4)],
 
 
 def action_id(protocol, params):
-    """The id of the action with parameters ``params`` (e.g. ``(4, 4)`` or ``(50, 1.0)``)."""
+    """Return the action id of parameters ``params`` (e.g. ``(4, 4)`` or ``(50, 1.0)``)."""
     protocol = get_protocol(protocol)
     hit = np.flatnonzero(np.all(np.isclose(protocol.action_params, params), axis=1))
     if hit.size != 1:

@@ -28,7 +28,7 @@ _BAGS = Path(__file__).resolve().parents[2] / 'bags'
 
 
 def default_recording(bags_dir=_BAGS):
-    """The shipped sample recording: ``bags/ardrone_sim.bag``, else the first bag in ``bags/``.
+    """Find the sample recording: ``bags/ardrone_sim.bag``, else the first bag in ``bags/``.
 
     Raises
     ------

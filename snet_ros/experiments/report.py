@@ -293,7 +293,7 @@ def _summary_html(key, res):
 
 
 def render_html(results, figs=None, meta=None):
-    """The report page (a string) made from ``results`` (and its figures)."""
+    """Return the report page (a string) made from ``results`` (and its figures)."""
     meta = meta or {}
     quick = meta.get('quick', False)
     figs = report_figures(results, quick=quick) if figs is None else figs

@@ -48,8 +48,8 @@ def empty_rfs(S, retina_shape, rtol=1e-3):
     ids : list of int
     """
     S = np.asarray(S, dtype=np.float64)
-    used = set(int(k) for k in maps.used_rfs(S, rtol=rtol))
-    winners = set(int(k) for k in np.unique(maps.rf_argmax_labels(S, retina_shape)) if k >= 0)
+    used = {int(k) for k in maps.used_rfs(S, rtol=rtol)}
+    winners = {int(k) for k in np.unique(maps.rf_argmax_labels(S, retina_shape)) if k >= 0}
     return sorted(set(range(S.shape[0])) - (used & winners))
 
 

@@ -43,7 +43,7 @@ class Table:
         return '\n'.join(out)
 
     def to_html(self):
-        """A ``<table>`` with a caption; first column as row headers."""
+        """Return a ``<table>`` with a caption; first column as row headers."""
         head = ''.join(f'<th scope="col">{html.escape(str(c))}</th>' for c in self.columns)
         body = []
         for row in self.rows:
@@ -61,7 +61,7 @@ def _missing(v):
 
 
 def fmt_rmse(v):
-    """An RMSE with 4 decimals ('n/a' if missing)."""
+    """Format an RMSE with 4 decimals ('n/a' if missing)."""
     return 'n/a' if _missing(v) else f'{v:.4f}'
 
 
@@ -71,12 +71,12 @@ def fmt_pm(mean, sd):
 
 
 def fmt_count(v):
-    """A parameter count (a mean over runs) rounded to an integer."""
+    """Format a parameter count (a mean over runs) rounded to an integer."""
     return 'n/a' if _missing(v) else f'{v:.0f}'
 
 
 def fmt_ratio(a, b):
-    """``a / b`` with 2 decimals ('n/a' if either is missing or b is 0)."""
+    """Format ``a / b`` with 2 decimals ('n/a' if either is missing or b is 0)."""
     if _missing(a) or _missing(b) or b == 0:
         return 'n/a'
     return f'{a / b:.2f}'
@@ -196,7 +196,7 @@ def drone_tables(result):
 
 
 def tables_for(result):
-    """The tables of any experiment result."""
+    """Return the tables of any experiment result."""
     kind = result['experiment']
     return {'compare': compare_tables, 'size': size_tables, 'environment': environment_tables,
             'drone': drone_tables}[kind](result)

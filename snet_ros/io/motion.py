@@ -93,14 +93,14 @@ def ned_to_enu(x, y, z, yaw):
 
 
 def pose_from_ned(t_ns, x, y, z, yaw):
-    """A :class:`Pose` (ENU) from a NED position and NED yaw; see :func:`ned_to_enu`."""
+    """Return a :class:`Pose` (ENU) from a NED position and NED yaw; see :func:`ned_to_enu`."""
     caller = 'pose_from_ned'
     vals = [_finite(v, n, caller) for v, n in zip((x, y, z, yaw), ('x', 'y', 'z', 'yaw'))]
     return Pose(int(t_ns), *ned_to_enu(*vals))
 
 
 def motion_delta(p0, p1, frame='world'):
-    """The move from pose ``p0`` to pose ``p1``.
+    """Return the move from pose ``p0`` to pose ``p1``.
 
     Parameters
     ----------
@@ -161,7 +161,7 @@ class PoseTrack:
 
     @classmethod
     def from_poses(cls, poses, max_gap_ns=500_000_000, strict=False):
-        """An unbounded track holding ``poses`` (an iterable of :class:`Pose`)."""
+        """Return an unbounded track holding ``poses`` (an iterable of :class:`Pose`)."""
         track = cls(max_len=None, max_gap_ns=max_gap_ns, strict=strict)
         for pose in poses:
             track.add(pose)
@@ -207,7 +207,7 @@ class PoseTrack:
             del self._poses[:i]
 
     def at(self, t_ns):
-        """The pose interpolated at ``t_ns``, or None if out of range or across a gap."""
+        """Return the pose interpolated at ``t_ns``, or None if out of range or across a gap."""
         t = int(t_ns)
         times = self._t
         lo = self._first()

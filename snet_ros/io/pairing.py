@@ -40,7 +40,7 @@ class PairerStats:
     n_repeats: int = 0
 
     def as_dict(self):
-        """The counters as a plain dict (for logging or a diagnostics message)."""
+        """Return the counters as a plain dict (for logging or a diagnostics message)."""
         return asdict(self)
 
 

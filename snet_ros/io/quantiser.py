@@ -251,7 +251,7 @@ class ActionCoder:
         return self
 
     def encode(self, bins):
-        """Action ids of ``bins`` (array-like of int of shape (n, k)); returns int64 (n,).
+        """Map ``bins`` (array-like of int of shape (n, k)) to action ids, int64 of shape (n,).
 
         Unseen combinations are handled by ``unknown`` (see the class docstring).
         """
@@ -284,7 +284,7 @@ class ActionCoder:
         return ids[inverse.reshape(-1)]
 
     def decode(self, ids):
-        """The bin combinations (n, k) of action ``ids`` (array-like of int of shape (n,))."""
+        """Map action ``ids`` (array-like of int of shape (n,)) to bin combinations, (n, k)."""
         self._check_fitted('decode')
         ids = np.asarray(ids, dtype=np.int64)
         if ids.size and (ids.min() < 0 or ids.max() >= self.n_actions_):
@@ -410,7 +410,7 @@ class MotionQuantiser:
         return bins
 
     def encode(self, motions):
-        """Action ids, int64 (n,), of ``motions`` (n, k) or one motion (k,)."""
+        """Return the action ids, int64 (n,), of ``motions`` (n, k) or one motion (k,)."""
         return self.coder_.encode(self.transform(motions))
 
     def fit_encode(self, motions):
@@ -418,7 +418,7 @@ class MotionQuantiser:
         return self.fit(motions).encode(motions)
 
     def action_motions(self):
-        """The centre motion of each action, float64 (n_actions, k): what id ``q`` means."""
+        """Return the centre motion of each action, float64 (n_actions, k): what id ``q`` means."""
         self._check_fitted('action_motions')
         table = self.coder_.table_
         return np.stack([self.centres_[j][table[:, j]] for j in range(self.n_features_in_)],

@@ -98,7 +98,7 @@ class BuilderStats:
     n_triplets: int = 0
 
     def as_dict(self):
-        """The counters as a plain dict."""
+        """Return the counters as a plain dict."""
         return asdict(self)
 
 

@@ -71,7 +71,9 @@ class DecodedTriplet(NamedTuple):
 
 
 def encode_fields(i0, i1, action, motion, retina_shape, n_actions, dt_s):
-    """The ``height``, ``width``, ``encoding``, ``is_bigendian``, ``step`` and ``data`` fields.
+    """Encode a triplet as the fields of a ``sensor_msgs/msg/Image``.
+
+    The fields are ``height``, ``width``, ``encoding``, ``is_bigendian``, ``step`` and ``data``.
 
     Parameters
     ----------
@@ -112,7 +114,7 @@ def encode_fields(i0, i1, action, motion, retina_shape, n_actions, dt_s):
 
 
 def encode(header, i0, i1, action, motion, retina_shape, n_actions, dt_s):
-    """A ``sensor_msgs/msg/Image`` holding the triplet (imports ``sensor_msgs``)."""
+    """Return a ``sensor_msgs/msg/Image`` holding the triplet (imports ``sensor_msgs``)."""
     from sensor_msgs.msg import Image
 
     return Image(header=header, **encode_fields(i0, i1, action, motion, retina_shape,

@@ -76,7 +76,7 @@ def _rmse(a, b):
 
 
 def snet_from_reply(params, reply, n_pixels, n_actions):
-    """A fitted :class:`~snet_ros.core.model.SNet` from the arrays of a worker reply."""
+    """Return a fitted :class:`~snet_ros.core.model.SNet` from the arrays of a worker reply."""
     from ..core.model import SNet
 
     model = SNet(**params)
@@ -127,7 +127,7 @@ class WorkerClient:
         self._reader.start()
 
     def alive(self):
-        """True while the worker process runs."""
+        """Return True while the worker process runs."""
         return self.proc.poll() is None
 
     def send(self, op, **payload):
@@ -375,7 +375,7 @@ class _Worker:
 
 
 def main(argv=None):
-    """The worker process: ``python -m snet_ros.nodes._fit_worker PARENT_PID``."""
+    """Run the worker process: ``python -m snet_ros.nodes._fit_worker PARENT_PID``."""
     argv = sys.argv[1:] if argv is None else argv
     parent_pid = int(argv[0]) if argv else os.getppid()
     signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -37,14 +37,14 @@ def non_negative(value):
 
 
 def one_of(*choices):
-    """A check that the value is one of ``choices``."""
+    """Return a check that the value is one of ``choices``."""
     def check(value):
         return None if value in choices else f'must be one of {choices}, got {value!r}'
     return check
 
 
 def in_range(lo, hi):
-    """A check that ``lo <= value <= hi``."""
+    """Return a check that ``lo <= value <= hi``."""
     def check(value):
         ok = math.isfinite(value) and lo <= value <= hi
         return None if ok else f'must be in [{lo}, {hi}], got {value!r}'

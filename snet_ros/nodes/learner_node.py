@@ -233,7 +233,7 @@ class LearnerNode(Node):
             + (f' (resumed, {self.model.n_actions_} actions)' if self.resumed else ''))
 
     def param(self, name):
-        """Current value of a parameter (dynamic ones may change at run time)."""
+        """Return the current value of a parameter (dynamic ones may change at run time)."""
         return self.get_parameter(name).value
 
     # -- checkpoint -------------------------------------------------------------------------------

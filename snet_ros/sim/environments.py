@@ -214,7 +214,7 @@ def load_environment(path, min_size=_MIN_SIZE):
 
 
 def get_environment(spec, size=1024, random_state=0):
-    """An environment from a built-in name, an image path, or a 2-D array.
+    """Return an environment from a built-in name, an image path, or a 2-D array.
 
     Parameters
     ----------

@@ -92,5 +92,5 @@ class OracleWarpPredictor(PredictorMixin):
         return pred.reshape(I0.shape[0], -1)
 
     def parameter_counts(self, threshold=1e-3):
-        """The oracle learns no parameters: all counts are 0."""
+        """Return all counts as 0: the oracle learns no parameters."""
         return {'all': 0, 'nonzero': 0, 'ge_1e-3': 0}

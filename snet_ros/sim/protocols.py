@@ -58,7 +58,7 @@ class Protocol:
         return int(self.action_params.shape[0])
 
     def transforms(self, action_ids):
-        """The geometry of each action: retina shift, camera angle and zoom.
+        """Return the geometry of each action: retina shift, camera angle and zoom.
 
         Parameters
         ----------
@@ -85,7 +85,7 @@ class Protocol:
         return np.zeros((n, 2)), np.deg2rad(params[:, 0]), params[:, 1].copy()
 
     def margin(self, retina_shape=(15, 15)):
-        """The smallest border (px) keeping every action's retina inside the environment."""
+        """Return the smallest border (px) keeping every action's retina inside the environment."""
         u, v = retina_offsets(retina_shape)
         corners = np.stack([u[[0, 0, -1, -1], [0, -1, 0, -1]],
                             v[[0, 0, -1, -1], [0, -1, 0, -1]]], axis=1)

@@ -154,7 +154,7 @@ class CameraFlight:
         return knot
 
     def state(self, t_s):
-        """The camera's :class:`FlightState` at flight time ``t_s >= 0`` seconds."""
+        """Return the camera's :class:`FlightState` at flight time ``t_s >= 0`` seconds."""
         t_s = max(float(t_s), 0.0)
         k = int(t_s // self.move_period_s)
         while len(self._knots) < k + 2:

@@ -38,7 +38,7 @@ def _add_common(p, runs_default_text='10 (2 with --quick)'):
 
 
 def build_parser():
-    """The argparse parser of ``snet-experiment``."""
+    """Return the argparse parser of ``snet-experiment``."""
     parser = argparse.ArgumentParser(
         prog='snet-experiment', description='Run the experiments of the SNet paper (TCDS 2016).')
     sub = parser.add_subparsers(dest='command', required=True)

@@ -22,13 +22,13 @@ __all__ = ['main', 'inspect_model', 'pick_actions']
 
 
 def pick_actions(n_actions, grid_shape=None, count=4):
-    """A few action ids to draw: grid corners and edge middles, else evenly spaced ids."""
+    """Return a few action ids to draw: grid corners and edge middles, else evenly spaced ids."""
     if grid_shape is not None:
         rows, cols = grid_shape
         cells = [(rows - 1, cols - 1), (rows // 2, cols - 1), (rows - 1, cols // 2), (0, 0),
                  (rows // 2, 0), (0, cols // 2)]
         return [r * cols + c for r, c in cells[:count]]
-    return sorted(set(int(v) for v in np.linspace(0, n_actions - 1, min(count, n_actions))))
+    return sorted({int(v) for v in np.linspace(0, n_actions - 1, min(count, n_actions))})
 
 
 def _action_label(q, protocol, grid_shape):

@@ -167,7 +167,7 @@ class Flight:
 
 
 def flight_plan():
-    """The leg plan of the module doc (deterministic: ``default_rng(PLAN_SEED)``).
+    """Return the leg plan of the module doc (deterministic: ``default_rng(PLAN_SEED)``).
 
     Returns
     -------
@@ -211,12 +211,12 @@ def flight_plan():
 
 
 def simulate_flight(duration_s):
-    """The :class:`Flight` of the module doc lasting ``duration_s`` seconds."""
+    """Return the :class:`Flight` of the module doc lasting ``duration_s`` seconds."""
     return Flight(duration_s)
 
 
 def make_terrain(size=ENV_SIZE, random_state=0):
-    """The ground under the flight: large soft patches over the simulator's ``texture``.
+    """Return the ground under the flight: large soft patches over the simulator's ``texture``.
 
     ``normalise(TERRAIN_WEIGHT * L + (1 - TERRAIN_WEIGHT) * T)`` where ``T`` is
     ``make_environment('texture', size, random_state)`` standardised and ``L`` is standardised
@@ -281,7 +281,7 @@ def _ns(t_s):
 
 
 def navdata_typestore():
-    """The ROS 1 Noetic typestore with ``ardrone_autonomy/msg/Navdata`` registered."""
+    """Return the ROS 1 Noetic typestore with ``ardrone_autonomy/msg/Navdata`` registered."""
     ts = get_typestore(Stores.ROS1_NOETIC)
     ts.register(get_types_from_msg(NAVDATA_MSG, NAVDATA_TYPE))
     return ts

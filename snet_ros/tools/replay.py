@@ -64,7 +64,7 @@ class ReplayError(Exception):
 # command line
 
 def build_parser():
-    """The argparse parser of ``replay``."""
+    """Return the argparse parser of ``replay``."""
     parser = argparse.ArgumentParser(
         prog='replay', description='Turn a recorded flight into triplets, a trained SNet and a '
         'report (paper IV-G defaults).')
@@ -101,7 +101,8 @@ def build_parser():
     fit.add_argument('--seed', type=int, default=0, help='seeds k-means, split and models (0)')
     out = parser.add_argument_group('output')
     out.add_argument('--out', type=Path, default=None,
-                     help='output folder (default: replay_<recording name>); a new or empty folder, or one an earlier replay wrote (replaced whole)')
+                     help='output folder (default: replay_<recording name>); a new or empty '
+                          'folder, or one an earlier replay wrote (replaced whole)')
     out.add_argument('--json', action='store_true', help='print the report to stdout')
     out.add_argument('--quiet', action='store_true', help='no progress on stderr')
     out.add_argument('--debug', action='store_true', help='tracebacks for internal errors')
@@ -432,7 +433,7 @@ OUTPUT_MARKER = '.snet_replay_output'
 
 
 def _is_within(path, folder):
-    """True if ``path`` is ``folder`` or lies anywhere below it (both resolved)."""
+    """Return True if ``path`` is ``folder`` or lies anywhere below it (both resolved)."""
     return path == folder or folder in path.parents
 
 

@@ -182,7 +182,7 @@ def rf_centroids(S, retina_shape):
 
 
 def rf_components(S, retina_shape):
-    """Number of 4-connected pieces of each RF's argmax region.
+    """Count the 4-connected pieces of each RF's argmax region.
 
     Parameters
     ----------
@@ -206,7 +206,7 @@ def rf_components(S, retina_shape):
 
 
 def contiguous_rfs(S, retina_shape):
-    """True when every RF's argmax region is a single 4-connected piece."""
+    """Return True when every RF's argmax region is a single 4-connected piece."""
     return all(n == 1 for n in rf_components(S, retina_shape).values())
 
 
@@ -326,9 +326,9 @@ def mf_layout(n_actions, grid_shape=(9, 9)):
     With ``grid_shape=(rows, cols)`` action id ``a`` sits at cell ``(a // cols, a % cols)``
     (row-major; for ActXY rows are ``dy`` and columns ``dx``, for ActRZ rows are zooms and
     columns rotations, the transpose of Fig. 7), and ``rows * cols`` must equal ``n_actions``.
-    With ``grid_shape=None`` (replay models, whose action ids have no geometry) the actions are laid
-    out in id order, row-major, in ``cols = ceil(sqrt(n))`` columns and ``ceil(n / cols)`` rows;
-    surplus cells at the end are background.
+    With ``grid_shape=None`` (replay models, whose action ids have no geometry) the actions are
+    laid out in id order, row-major, in ``cols = ceil(sqrt(n))`` columns and ``ceil(n / cols)``
+    rows; surplus cells at the end are background.
 
     Returns
     -------

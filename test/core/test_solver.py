@@ -197,8 +197,8 @@ def test_lanczos_lipschitz_of_K_matches_the_dense_one():
     rng = np.random.default_rng(10)
     nm, ns, n_actions = 12, 90, 6                      # nm * ns > 1000 takes the Lanczos path
     M = rng.random((n_actions, nm))
-    O = rng.random((n_actions, 30, ns))
-    A = np.matmul(O.transpose(0, 2, 1), O)
+    codes = rng.random((n_actions, 30, ns))
+    A = np.matmul(codes.transpose(0, 2, 1), codes)
     K = np.einsum('aj,ak,ars->jrks', M, M, A).reshape(nm * ns, nm * ns)
     dense = np.linalg.eigvalsh(K)[-1]
     lip = _solver._lipschitz_K(M, A)

@@ -38,7 +38,7 @@ def test_the_switch_makes_the_error_jump_for_both_learners(result):
     ref = result['reference']
     assert ref['model_a_on_b_rmse'] > 1.5 * ref['offline_b_rmse']
     for name in ('online', 'batch'):
-        curve = dict((t, r) for t, r in result[name]['curve'])
+        curve = dict(result[name]['curve'])
         assert curve[100] > 1.5 * result[name]['rmse_before_switch']
         assert curve[0] == pytest.approx(ref['offline_a_rmse'])
 
@@ -52,7 +52,7 @@ def test_both_learners_are_evaluated_on_the_same_schedule(result):
 
 
 def test_online_learning_lowers_the_error_after_the_switch(result):
-    curve = dict((t, r) for t, r in result['online']['curve'])
+    curve = dict(result['online']['curve'])
     assert curve[400] < 0.8 * curve[100]
 
 

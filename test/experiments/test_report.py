@@ -1,7 +1,9 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The HTML report: figures decode with the expected content, tables match results.json, and a
-real headless browser loads every image.
+"""The HTML report: figures, tables and a real browser.
+
+Figures decode with the expected content, tables match results.json, and a real headless
+browser loads every image.
 """
 
 import base64

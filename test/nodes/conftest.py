@@ -74,7 +74,7 @@ class NodeProcesses:
 
 @pytest.fixture
 def node_procs(tmp_path, ros_domain_id):
-    """A :class:`NodeProcesses` in the test's own ROS domain."""
+    """Return a :class:`NodeProcesses` in the test's own ROS domain."""
     procs = NodeProcesses(tmp_path)
     try:
         yield procs
@@ -143,7 +143,7 @@ class Listener:
 
 @pytest.fixture
 def listener(ros_domain_id):
-    """A :class:`Listener` in the test's own ROS domain."""
+    """Return a :class:`Listener` in the test's own ROS domain."""
     lis = Listener()
     try:
         yield lis
@@ -152,7 +152,7 @@ def listener(ros_domain_id):
 
 
 def last_json(messages):
-    """The JSON dict of the last ``std_msgs/String`` in ``messages`` (or {})."""
+    """Return the JSON dict of the last ``std_msgs/String`` in ``messages`` (or {})."""
     import json
 
     return json.loads(messages[-1].data) if messages else {}

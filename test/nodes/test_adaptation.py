@@ -1,7 +1,8 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Adaptation over the real nodes: the sim switches environment mid-run, the online learner
-recovers.
+"""Adaptation over the real nodes.
+
+The sim switches environment mid-run, the online learner recovers.
 
 sim (xy flight over 'texture'), collector and learner (``mode: online``, from scratch) run as
 three processes over DDS. After the learner has learnt the first environment, the test sets the

@@ -1,7 +1,9 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The learner node: checkpoints survive kill -9 (the fit worker dies with it), Ctrl-C saves and
-stops the worker, the buffer is bounded; online mode learns and grows new actions.
+"""The learner node: checkpoints, shutdown, the buffer and online mode.
+
+Checkpoints survive kill -9 (the fit worker dies with it), Ctrl-C saves and stops the worker,
+the buffer is bounded; online mode learns and grows new actions.
 """
 
 import signal

@@ -30,7 +30,7 @@ def env():
 
 @pytest.fixture(scope='module')
 def ardrone_bag(tmp_path_factory, env):
-    """A 20 s AR.Drone-layout bag (images + Navdata only): 40 triplets at dt 0.5."""
+    """Return a 20 s AR.Drone-layout bag (images + Navdata only): 40 triplets at dt 0.5."""
     return samples.write_ardrone_bag(tmp_path_factory.mktemp('a') / 'ardrone.bag', 20.0,
                                      env=env)
 

@@ -36,7 +36,7 @@ def shift_right_P(gh=3, gw=3):
 
 
 def block_centre_colours(img, scale):
-    """The colour at the centre of every pixel block, shape (h*w, 3)."""
+    """Return the colour at the centre of every pixel block, shape (h*w, 3)."""
     c = scale // 2
     return img[c::scale, c::scale].reshape(-1, 3)
 

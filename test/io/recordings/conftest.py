@@ -18,7 +18,7 @@ from snet_ros.io.recordings.ardrone import NAVDATA_TYPE as NAVDATA
 
 
 def frame(k, height=6, width=8):
-    """A small uint8 test frame whose top-left pixel is ``10 * k``."""
+    """Return a small uint8 test frame whose top-left pixel is ``10 * k``."""
     img = (np.arange(height * width, dtype=np.uint16).reshape(height, width) * 3 % 256)
     img = img.astype(np.uint8)
     img[0, 0] = (10 * k) % 256
@@ -138,7 +138,7 @@ def camera_and_odometry(msgs, n_images=4, n_odom=7, t0=1_700_000_000_000_000_000
 
 @pytest.fixture
 def kit():
-    """The builders above, for tests (conftest is not importable in importlib mode)."""
+    """Return the builders above, for tests (conftest is not importable in importlib mode)."""
     return SimpleNamespace(frame=frame, write_ros1_bag=write_ros1_bag,
                            write_ros2_bag=write_ros2_bag,
                            camera_and_odometry=camera_and_odometry, NAVDATA=NAVDATA)
