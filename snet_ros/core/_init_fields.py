@@ -4,7 +4,8 @@
 
 The paper starts S at random. On large retinas that start costs most of the fit: every random
 field averages pixels from all over the image, all codes are nearly equal, and the descent first
-has to leave the patch-mean solution (at 64x64 / 100 RFs the first ~270 s of a 600 s run). The
+has to leave the patch-mean solution, which takes longer the larger the retina
+(``bench/bench_scaling.py --target 64`` measures it). The
 images themselves say which pixels belong together, without any prior on the sensor layout:
 neighbouring pixels co-vary, distant ones do not. Clustering the pixels by their intensity
 profiles over the training images gives each field a group of correlated pixels to start from,

@@ -55,16 +55,15 @@ class SolverData:
     Only two products of the images are needed per evaluation of the S loss and gradient: the
     codes ``[O0; O1] = Z S^T`` and the back-projection ``C^T Z`` (see :func:`loss_and_grad_S`).
     Stacking ``X`` and ``Y`` makes each a single BLAS call. The images are kept transposed,
-    pixels by samples, because OpenBLAS runs both products fastest with that operand: ``S Z^T``
-    and ``Z^T C`` with two threads were as fast as or faster than ``Z S^T`` and ``C^T Z`` on every
-    shape measured, from 225 x 16200 by 9 (1.7 against 2.6 ms) to 4096 x 16200 by 100, where the
-    single-threaded ``Z S^T`` took 0.96 s against 0.37 s (``bench/bench_scaling.py``). One copy,
-    not two, keeps a 64 x 64 retina's 8100 triplets at 265 MB.
+    pixels by samples, because OpenBLAS runs both products (``S Z^T`` and ``Z^T C``) fastest
+    with that operand layout and one copy, not two, halves the memory
+    (``bench/bench_scaling.py`` times the two products). The copy takes
+    ``2 n Ns`` numbers of ``dtype``.
 
     The images are centred on their mean pixel values first; the mean's share is added back
     exactly in float64 (``Z S^T = Zc S^T + 1 (S mean)^T``), so the large common mean never goes
-    through the low-precision product. That keeps float32 storage (half the memory and about
-    twice the BLAS speed) accurate to ~1e-7 relative on the codes.
+    through the low-precision product. That keeps float32 storage (half the memory and memory
+    traffic of float64) accurate to float32's rounding, ~1e-7 relative, on the codes.
 
     Attributes
     ----------
@@ -128,9 +127,10 @@ def prepare_data(I0, I1, actions, n_actions, dtype=np.float64):
     """Sort triplets by action, centre and stack them; see :class:`SolverData`.
 
     ``dtype`` is the storage and product precision of the images. ``SNet.fit`` passes float32
-    for the training set (the loss then agrees with float64 to ~1e-9 relative on ExpXY, and the
-    fitted RMSEs to 4 digits); validation sets stay float64 so that the recorded validation RMSE
-    equals ``SNet.rmse`` to rounding. All reductions, codes and losses are float64.
+    for the training set (centring keeps the float32 products' rounding far below the fit's
+    own tolerance; ``test/core`` checks the loss against float64); validation sets stay
+    float64 so that the recorded validation RMSE equals ``SNet.rmse`` to rounding. All
+    reductions, codes and losses are float64.
     """
     order = np.argsort(actions, kind='stable')
     counts = np.bincount(actions, minlength=n_actions)
@@ -163,8 +163,8 @@ class SolverSettings:
     alternating: bool = False   # the previous fast scheme: exact P, M solves + L-BFGS-B on S
     # The joint solver's first iterations run alternating blocks instead (with start_s_steps
     # L-BFGS iterations on S): from the random start the joint quasi-Newton steps commit to a
-    # poor basin on structured scenes (dstripes ExpXY: 0.071 against 0.048), the block steps
-    # do not, and once the fields have formed the joint steps converge ~2x faster.
+    # poor basin on structured scenes (dstripes ExpXY), the block steps do not, and once the
+    # fields have formed the joint steps converge faster (bench/bench_solver.py).
     alternating_start: int = 0
     start_s_steps: int = 10
     maxcor: int = 30            # L-BFGS memory of the joint solver (see minimise_joint)
@@ -547,9 +547,8 @@ def _block_scales(state, data):
     differ by orders of magnitude. Each block is scaled by ``1 / sqrt(L_block)``: the exact top
     curvature of the P block (``lambda_max(K) lambda_max(G)``) and of the M block
     (``max_a lambda_max(H_a)``), and for S the curvature along its gradient, from one extra
-    gradient (a Rayleigh quotient, a lower bound on ``L_S``). Without it the joint run needed ~15%
-    more evaluations on ExpXY. Returns ``(cS, cM, cP)`` and the loss and gradients at the start,
-    which the first L-BFGS evaluation reuses.
+    gradient (a Rayleigh quotient, a lower bound on ``L_S``). Returns ``(cS, cM, cP)`` and the
+    loss and gradients at the start, which the first L-BFGS evaluation reuses.
     """
     S, M, P = state.S, state.M, state.P
     first = loss_and_grads(S, M, P, data)
@@ -575,16 +574,15 @@ def minimise_joint(state, data, n_steps, maxcor=30):
     """Bound-constrained L-BFGS on all of ``(S, M, P) >= 0`` at once; returns the final loss.
 
     Alternating blocks zig-zag along the valleys that couple S with P and M (the gauge moves
-    them together): on ExpXY 10 L-BFGS iterations on S between exact P and M solves needed ~660
-    evaluations to come within 1% of the plateau; 30 S iterations per round were worse still.
-    One quasi-Newton model over all blocks follows the coupled valley and needed ~310. The blocks
+    them together); one quasi-Newton model over all blocks follows the coupled valley, in fewer
+    evaluations (``bench/bench_solver.py`` compares it with the alternating blocks). The blocks
     are rescaled first (:func:`_block_scales`). A single long run drifts along the gauge orbit
     (the norms of S and M double over 500 iterations, spoiling the scaling), so the run is
     restarted after ``n_steps`` iterations, after the caller renormalises. The strong-Wolfe line
-    search of L-BFGS-B makes every accepted step a descent step. ``maxcor`` pairs of memory: 30
-    beat 10 by a few percent of evaluations on ExpXY at 15x15, where they cost nothing next to
-    the image products; ``setulb``'s work grows with ``maxcor`` times the parameter count, and at
-    32x32 / 36 / 16 (59k parameters) 10 pairs reached 1% of the plateau ~15% sooner.
+    search of L-BFGS-B makes every accepted step a descent step. ``maxcor`` pairs of memory:
+    more pairs save evaluations, but ``setulb``'s work grows with ``maxcor`` times the parameter
+    count, so large problems keep fewer (``SNet`` picks; ``bench/bench_scaling.py --plateau``
+    measures the trade).
     """
     from scipy.optimize import Bounds, minimize
     (cS, cM, cP), first = _block_scales(state, data)

@@ -5,11 +5,10 @@
 The PyPI wheels of numpy and scipy each bundle their own OpenBLAS, each with its own thread pool.
 OpenBLAS threads busy-wait for a while after every call, so when L-BFGS-B (scipy's BLAS, level-1
 work on the parameter vector) alternates with the loss's image products (numpy's BLAS), the two
-pools fight over the cores. On this 2-core machine, with both pools at two threads, a short 32x32 /
-36 RF fit ran 1.70x slower (``bench/bench_scaling.py --threads``); a profile of it showed the image
-products at 39 ms instead of 20 ms and ``setulb`` at 27 ms instead of 9 ms. scipy's part is vector
-work that gains nothing from threads, so it is pinned to one thread for the duration of a solve and
-restored afterwards. Where scipy does not ship its own OpenBLAS (conda, distro packages, MKL
+pools fight over the cores and both kinds of work slow down (``bench/bench_scaling.py
+--threads`` measures a fit pinned against unpinned). scipy's part is vector work that gains
+nothing from threads, so it is pinned to one thread for the duration of a solve and restored
+afterwards. Where scipy does not ship its own OpenBLAS (conda, distro packages, MKL
 builds), this is a no-op.
 """
 

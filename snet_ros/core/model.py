@@ -22,10 +22,8 @@ _KIND = 'snet_ros.SNet'
 _S_STEPS = {'fast': 40, 'alternating': 10, 'plain': 1}
 # Above this many parameters the joint solver restarts L-BFGS-B less often (s_steps 100) and
 # keeps less curvature memory (maxcor 10): each restart costs scipy O(n_params) of Python bound
-# handling (0.7 s at 59k parameters, 5.2 s at 662k) and each step O(maxcor n_params). On 32x32 /
-# 36 RFs / 16 MFs (59k), 100 steps reached 1% of the plateau in 61 s against 78 s for 40 (79 s
-# for 200), and maxcor 10 then in 51 s. At 15x15 / 9 / 9 (3.5k) 40 steps were faster (3.1 s
-# against 3.9 s) and maxcor 30 needed a few percent fewer evaluations than 10.
+# handling and each step O(maxcor n_params), which small problems do not notice next to the
+# image products but large ones do (measured by ``bench/bench_scaling.py --plateau``).
 _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
 _MAXCOR = 30
@@ -69,11 +67,12 @@ class SNet(PredictorMixin):
     s_steps : int, optional
         Per iteration: bound-constrained L-BFGS iterations on S, M and P jointly with
         ``solver='fast'`` (default 40, or 100 from 20 000 parameters up; between iterations S
-        and M are renormalised and L-BFGS restarts, and 10 restarts too often: 2x slower on
-        ExpXY, while each restart costs scipy time in proportion to the parameters; from 20 000
-        parameters up the joint L-BFGS-B also keeps 10 curvature pairs instead of 30), on S
-        alone with ``'alternating'`` (default 10), and line-searched projected gradient steps
-        on S with ``'plain'`` (always 1).
+        and M are renormalised and L-BFGS restarts, losing its curvature memory, so too few
+        steps restart too often, while each restart costs scipy time in proportion to the
+        parameters; from 20 000 parameters up the joint L-BFGS-B also keeps 10 curvature pairs
+        instead of 30; ``bench/bench_solver.py`` and ``bench/bench_scaling.py --plateau``
+        measure the choice), on S alone with ``'alternating'`` (default 10), and line-searched
+        projected gradient steps on S with ``'plain'`` (always 1).
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.
@@ -83,31 +82,27 @@ class SNet(PredictorMixin):
         ``'correlation'`` partitions the pixels by k-means on their correlation over the
         training images instead (neighbouring pixels co-vary; no layout is assumed), the MFs
         as ``'partition'``; ``'uniform'`` draws every entry at random. The correlation start
-        skips the escape from the patch-mean solution that the random start pays for, which
-        grows with the retina (``bench/bench_scaling.py --target 32|64``, gravel): at 32x32 /
-        36 RFs it came within 1% of its converged validation RMSE (0.1119) in 19 s, where the
-        random start took 96 s to come within 1% of its 600 s value (0.1121); at 64x64 / 100
-        RFs it came within 1% of an 1800 s run's 0.1182 in 180 s (0.1191), lower than the
-        random start reached in 640 s (0.1195). From 7x7
-        to 15x15 (``bench/bench_init.py``, 36 fits) the two starts mostly end within 0.2%: the
-        correlation start was lower in 14 and higher in 11, by at most 5.3% (9x9 dstripes
-        ExpRZ), and 0.62 to 0.78 times as high in three dstripes ExpXY fits.
+        skips the escape from the patch-mean solution that the random start pays for: a random
+        field averages pixels from all over the image, so all codes start nearly equal, and
+        that escape grows with the retina (``bench/bench_scaling.py --target 32|64`` measures
+        it; ``bench/bench_init.py`` compares the two starts' end points from 7x7 to 15x15).
     init_noise : float, default=0.01
     solver : {'fast', 'alternating', 'plain'}, default='fast'
         ``'alternating'`` is Algorithm 1 block by block: P, then M, then S, each solved further
         per iteration (accelerated projected gradient with exact Lipschitz steps on P and M,
         L-BFGS-B on S). ``'fast'`` keeps Algorithm 1's projection and norm constraints but
-        takes the three blocks together in one block-scaled L-BFGS-B per iteration, which needs
-        about half the image products to reach the same plateau (bench/bench_solver.py).
+        takes the three blocks together in one block-scaled L-BFGS-B per iteration, which
+        follows the valleys that couple the blocks instead of zig-zagging across them, so it
+        needs fewer image products to the same plateau (``bench/bench_solver.py``).
         ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and
         iteration (the reference the benchmark compares against).
     alternating_start : int, optional
         With ``solver='fast'``, the first iterations run the alternating blocks: from the random
         start the joint steps can commit to a poor local minimum on structured scenes (vertical
-        stripes, ExpXY: test RMSE 0.071 against 0.048), while the blocks let the fields form
-        first. None (default): 10 after a random start (``'partition'``, ``'uniform'``), 0 after
-        ``'correlation'``, whose fields have formed already (with 10 there, dstripes ExpXY
-        ended at 0.049 against 0.033).
+        stripes, ExpXY), while the blocks let the fields form first. None (default): 10 after a
+        random start (``'partition'``, ``'uniform'``), 0 after ``'correlation'``, whose fields
+        have formed already, so that blocks there only delay the joint steps and can lose the
+        start's structure (``bench/bench_init.py`` fits both starts with these defaults).
     warm_start : bool, default=False
         If True and the model is already fitted, ``fit`` starts from the current ``S_``, ``M_``
         and ``P_`` instead of a random start (scikit-learn's meaning); they must fit the data's
@@ -264,7 +259,7 @@ class SNet(PredictorMixin):
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
         settings = self._settings(n_actions, I0.shape[1])
-        # float32 training images: half the memory, ~2x faster products (see _solver)
+        # float32 training images: half the memory and bandwidth of the products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         if warm:
             expected = {'S_': (self.n_sensors, I0.shape[1]), 'M_': (n_actions, self.n_motors),

@@ -104,9 +104,9 @@ class OnlineSNet(PredictorMixin):
     forgetting : float, default=0.9995
         ``lambda`` in (0, 1]: a triplet ``k`` triplets old has weight ``lambda^k``
         (``1 / (1 - lambda)`` triplets of effective memory; 1 is a sliding window). The default
-        keeps ~2000 triplets (~25 per action): after a switch from 'texture' to 'dstripes' it
-        came within 10% of an offline model in ~3000 triplets, where 0.999 (1000 triplets)
-        dropped faster at first but levelled off ~30% above it (too few triplets per action).
+        keeps 2000 triplets of memory, about 25 per action of the 81 ActXY actions: a shorter
+        memory adapts sooner but holds too few triplets per action to fit P and M well
+        (``python -m snet_ros.experiments.adaptation`` measures the recovery).
     buffer_size : int, default=3000
         ``N_b``, the most triplets kept; older ones are dropped.
     p_steps, m_steps : int, default=5
@@ -114,9 +114,9 @@ class OnlineSNet(PredictorMixin):
     s_every : int, default=50
         Triplets between S steps.
     s_steps : int, default=10
-        L-BFGS-B iterations per S step. Fewer, longer S steps learn faster for the same work:
-        L-BFGS-B restarts its curvature memory at every call (after a switch from 'texture' to
-        'dstripes', 50 x 10 reached a test RMSE of 0.045 in 2750 triplets, 20 x 4 only 0.07).
+        L-BFGS-B iterations per S step. Fewer, longer S steps learn faster for the same work,
+        because L-BFGS-B restarts its curvature memory at every call (the adaptation
+        experiment, ``python -m snet_ros.experiments.adaptation``, measures the recovery).
     warmup : int, default=200
         No parameter is updated until the buffer holds this many triplets (a few triplets would
         pull P and M of a batch-fitted model onto them).
@@ -236,7 +236,7 @@ class OnlineSNet(PredictorMixin):
 
     def _allocate(self, n_pixels, n_actions, S, M, P):
         """Set the parameters and empty statistics and buffer."""
-        # the S step's L-BFGS-B lives in scipy.optimize, whose first import takes ~1-2 s: pay it
+        # the S step's L-BFGS-B lives in scipy.optimize, whose first import is slow: pay it
         # here, when the model is made, not inside the first S step of a live stream
         import scipy.optimize  # noqa: F401
         ns, nb = self.n_sensors, int(self.buffer_size)
@@ -518,12 +518,13 @@ class OnlineSNet(PredictorMixin):
     def refine(self, n_rounds=1):
         """Spend idle time on the buffer: ``n_rounds`` joint L-BFGS-B rounds, no new data.
 
-        Between triplets (500 ms apart at 2 Hz, against a few ms per :meth:`partial_fit`) the
-        learner can keep descending the forgotten loss of the triplets it already holds: each
-        round is ``s_steps`` iterations of the batch solver's joint step on S, M and P over the
-        weighted buffer. With ``forgetting=1`` and a buffer holding a whole training set this is
-        the batch objective; rounds then descend to a local minimum of it, which need not be the
-        batch solver's (the adaptation experiment's honesty check measures the gap).
+        Between triplets (500 ms apart at 2 Hz, far longer than a :meth:`partial_fit` call;
+        ``bench/bench_online.py`` times it) the learner can keep descending the forgotten loss of
+        the triplets it already holds: each round is ``s_steps`` iterations of the batch solver's
+        joint step on S, M and P over the weighted buffer. With ``forgetting=1`` and a buffer
+        holding a whole training set this is the batch objective; rounds then descend to a local
+        minimum of it, which need not be the batch solver's (the adaptation experiment's honesty
+        check measures the gap).
 
         Returns
         -------

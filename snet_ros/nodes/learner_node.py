@@ -64,13 +64,13 @@ Each triplet is predicted and published first, then sent to the worker, whose
 ``online_refine_every`` > 0 the worker follows the update, every that many triplets, with one
 idle-time :meth:`~snet_ros.core.online.OnlineSNet.refine` round (joint steps on the buffer; at 2 Hz
 it is otherwise idle almost all the time), which the replies' ``refine_ms`` and the status'
-``n_refine_rounds`` / ``refine_ms_p50`` report. It is off by default: in the node adaptation test
-(9x9 retina, 6 RFs, forgetting 0.995) it held the model at the patch-mean solution after the switch
-in 2 of 3 runs, where without it the model recovered in 466 triplets. Replaying one run's triplets
-offline did the same, so the cause is the objective, not the node: the fields learnt on texture
-average the stripes away, a stationary point of the buffer's loss, which refinement converges to
-and the cheaper online steps leave by their drift. While an update runs, newer triplets wait in a
-bounded queue and go as one mini-batch. The updated S, M, P come back after every update and
+``n_refine_rounds`` / ``refine_ms_p50`` report. It is off by default because after a change of
+scene it can hold the model at the patch-mean solution: fields learnt on the old scene that
+average the new one away are a stationary point of the buffer's loss, which refinement converges
+to and the cheaper online steps leave by their drift (``test/nodes/test_adaptation.py`` runs the
+switch without it; docs/RESULTS.md has the runs with it). While an update runs, newer
+triplets wait in a bounded queue and go as one mini-batch. The updated S, M, P come back after
+every update and
 predict the next triplets. The model starts from ``model_path`` when it exists (an online
 checkpoint resumes exactly; a batch SNet is the starting point, updated once ``online_warmup`` new
 triplets are buffered), else from scratch, predicting (and scoring) once ``online_warmup`` triplets
