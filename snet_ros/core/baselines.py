@@ -18,10 +18,15 @@ Internally rows of ``I0`` are samples, so the hidden layer is ``H = f(Z @ W1)`` 
 ``H1 @ W2`` with ``Z = [I0, Q, 1]``, ``H1 = [H, 1]``.
 """
 
+from __future__ import annotations
+
 import logging
+import os
+from typing import Self
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 import scipy.linalg
 import scipy.optimize
 
@@ -251,7 +256,8 @@ class _ReferencePredictor(PredictorMixin):
     def __init__(self, n_actions=None):
         self.n_actions = n_actions
 
-    def fit(self, I0, I1, actions, validation=None):
+    def fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+            validation: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None) -> Self:
         """Record the data's shapes (nothing is learnt); return self."""
         caller = f'{type(self).__name__}.fit'
         _check_n_actions(self.n_actions, caller)
@@ -270,7 +276,7 @@ class _ReferencePredictor(PredictorMixin):
         check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
         return I0
 
-    def parameter_counts(self, threshold=1e-3):
+    def parameter_counts(self, threshold: float = 1e-3) -> dict[str, int]:
         """No learnt parameters: ``{'all': 0, 'nonzero': 0, 'ge_1e-3': 0}``."""
         return {'all': 0, 'nonzero': 0, 'ge_1e-3': 0}
 
@@ -284,7 +290,7 @@ class IdentityPredictor(_ReferencePredictor):
         Number of actions; None -> ``actions.max() + 1`` at fit. Only used to check ids.
     """
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Return ``I0`` as float64, shape (n, Ns)."""
         return self._check_predict(I0, actions).copy()
 
@@ -298,7 +304,7 @@ class PatchMeanPredictor(_ReferencePredictor):
         Number of actions; None -> ``actions.max() + 1`` at fit. Only used to check ids.
     """
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Return each row's mean broadcast over the pixels, shape (n, Ns)."""
         I0 = self._check_predict(I0, actions)
         return np.repeat(I0.mean(axis=1, keepdims=True), I0.shape[1], axis=1)
@@ -327,7 +333,7 @@ class _NNet(PredictorMixin):
                                         n_actions=n_actions, suffix='_val')
         return I0, I1, actions, n_actions, validation
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Predicted post-action images by eq. (1).
 
         Parameters
@@ -345,7 +351,7 @@ class _NNet(PredictorMixin):
         actions = check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
         return _forward(self.W1_, self.W2_, I0, actions, self._activation)[1]
 
-    def parameter_counts(self, threshold=1e-3):
+    def parameter_counts(self, threshold: float = 1e-3) -> dict[str, int]:
         """Count the weights of ``W1_`` and ``W2_`` (bias terms included), as in Tables I and II.
 
         Returns
@@ -362,7 +368,7 @@ class _NNet(PredictorMixin):
     def _config(self):
         return {k: v for k, v in vars(self).items() if not k.endswith('_')}
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> None:
         """Write the fitted network to ``path`` (npz, kind ``snet_ros.<class>``, version 1)."""
         check_is_fitted(self, 'W1_', f'{type(self).__name__}.save')
         config = {k: (int(v) if isinstance(v, np.integer) else v)
@@ -375,7 +381,7 @@ class _NNet(PredictorMixin):
                                'stop_reason': getattr(self, 'stop_reason_', None)})
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a network written by :meth:`save`; raises ModelFileError on a bad file."""
         from .errors import ModelFileError
         arrays, meta = load_npz(path, kind=cls._kind, version=_FORMAT_VERSION)
@@ -429,11 +435,12 @@ class LinearNNet(_NNet):
     _activation = 'linear'
     _kind = 'snet_ros.LinearNNet'
 
-    def __init__(self, n_hidden=9, n_actions=None):
+    def __init__(self, n_hidden: int = 9, n_actions: int | None = None) -> None:
         self.n_hidden = n_hidden
         self.n_actions = n_actions
 
-    def fit(self, I0, I1, actions, validation=None):
+    def fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+            validation: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None) -> Self:
         """Fit by reduced-rank regression; ``validation`` is only scored. Return self.
 
         Parameters
@@ -509,8 +516,9 @@ class TanhNNet(_NNet):
     _activation = 'tanh'
     _kind = 'snet_ros.TanhNNet'
 
-    def __init__(self, n_hidden=9, n_actions=None, max_iter=3000, tol=1e-7, patience=25,
-                 check_every=20, random_state=0, init='random'):
+    def __init__(self, n_hidden: int = 9, n_actions: int | None = None, max_iter: int = 3000,
+                 tol: float = 1e-7, patience: int = 25, check_every: int = 20,
+                 random_state: int | np.random.Generator | None = 0, init: str = 'random') -> None:
         self.n_hidden = n_hidden
         self.n_actions = n_actions
         self.max_iter = max_iter
@@ -520,7 +528,8 @@ class TanhNNet(_NNet):
         self.random_state = random_state
         self.init = init
 
-    def fit(self, I0, I1, actions, validation=None):
+    def fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+            validation: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None) -> Self:
         """Train by L-BFGS-B; ``validation=(I0_val, I1_val, actions_val)`` early-stops.
 
         Parameters

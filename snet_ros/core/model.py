@@ -2,11 +2,17 @@
 # SPDX-License-Identifier: Apache-2.0
 """The Sensorimotor Network (SNet) estimator, with a scikit-learn-like API."""
 
+from __future__ import annotations
+
+from collections.abc import Callable
 import logging
 import math
+import os
+from typing import Any, Self
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _solver
 from .base import PredictorMixin, json_params
@@ -130,10 +136,15 @@ class SNet(PredictorMixin):
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
     """
 
-    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
-                 s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
-                 alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):
+    def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
+                 retina_shape: tuple[int, int] | None = None, max_iter: int = 500,
+                 patience: int = 10, tol: float = 1e-4, p_steps: int = 30, m_steps: int = 30,
+                 s_steps: int | None = None, s_norm: float | None = None,
+                 m_norm: float | None = None, init: str = 'correlation',
+                 init_noise: float = 0.01, solver: str = 'fast',
+                 alternating_start: int | None = None, warm_start: bool = False,
+                 random_state: int | np.random.Generator | None = 0,
+                 time_budget_s: float | None = None) -> None:
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -161,7 +172,7 @@ class SNet(PredictorMixin):
                     'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
                     'time_budget_s')
 
-    def get_params(self):
+    def get_params(self) -> dict[str, Any]:
         """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         return json_params(self, self._PARAM_NAMES)
 
@@ -221,7 +232,9 @@ class SNet(PredictorMixin):
 
     # -- fitting ----------------------------------------------------------------------------------
 
-    def fit(self, I0, I1, actions, validation=None, callback=None):
+    def fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+            validation: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None,
+            callback: Callable[[dict[str, Any]], object] | None = None) -> Self:
         """Fit S, M and P to the triplets ``(I0, I1, actions)``.
 
         Parameters
@@ -297,13 +310,13 @@ class SNet(PredictorMixin):
         actions = check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
         return I0, actions
 
-    def predictors(self, actions=None):
+    def predictors(self, actions: ArrayLike | None = None) -> np.ndarray:
         """``P^q = sum_j M[q, j] P_j`` for the given action ids (all if None), (n, ns, ns)."""
         check_is_fitted(self, 'S_', 'SNet.predictors')
         M = self.M_ if actions is None else self.M_[np.asarray(actions, dtype=np.int64)]
         return _solver.action_predictors(M, self.P_)
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Predicted images after the moves.
 
         Parameters
@@ -324,14 +337,14 @@ class SNet(PredictorMixin):
         pred[order] = pred_sorted
         return pred
 
-    def encode(self, I0):
+    def encode(self, I0: ArrayLike) -> np.ndarray:
         """Sensor codes ``o = S i``, shape (n, n_sensors)."""
         check_is_fitted(self, 'S_', 'SNet.encode')
         return check_images(I0, 'I0', 'SNet.encode', self.n_pixels_) @ self.S_.T
 
     # -- inspection -------------------------------------------------------------------------------
 
-    def parameter_counts(self, threshold=1e-3):
+    def parameter_counts(self, threshold: float = 1e-3) -> dict[str, int]:
         """Parameter counts of Tables I/II: ``{'all', 'nonzero', 'ge_1e-3'}``.
 
         ``ge_1e-3`` counts entries with ``abs(value) >= threshold``. Note that S, M and P are
@@ -344,7 +357,7 @@ class SNet(PredictorMixin):
                 'ge_1e-3': int(np.count_nonzero(np.abs(values) >= threshold))}
 
     @property
-    def retina_shape_(self):
+    def retina_shape_(self) -> tuple[int, int]:
         """``(height, width)`` of the retina."""
         check_is_fitted(self, 'S_', 'SNet.retina_shape_')
         if self.retina_shape is not None:
@@ -358,7 +371,8 @@ class SNet(PredictorMixin):
 
     # -- persistence ------------------------------------------------------------------------------
 
-    def save(self, path, extra_arrays=None, extra=None):
+    def save(self, path: str | os.PathLike, extra_arrays: dict[str, np.ndarray] | None = None,
+             extra: dict[str, Any] | None = None) -> None:
         """Write the fitted model to ``path`` (npz, atomic, no pickle).
 
         ``extra_arrays`` (dict of ndarray, stored under ``extra/<name>``) and ``extra`` (JSON
@@ -376,7 +390,8 @@ class SNet(PredictorMixin):
                         extra=meta)
 
     @classmethod
-    def load(cls, path, with_extras=False):
+    def load(cls, path: str | os.PathLike, with_extras: bool = False
+             ) -> Self | tuple[Self, dict[str, np.ndarray], dict[str, Any]]:
         """Read a model written by :meth:`save`.
 
         Returns the model, or ``(model, extra_arrays, extra)`` if ``with_extras``.

@@ -48,11 +48,16 @@ change. Every growth is logged and listed in ``grown_actions_``; ``new_actions='
 instead.
 """
 
+from __future__ import annotations
+
 import logging
 import math
+import os
 import time
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _solver
 from .base import PredictorMixin, json_params
@@ -65,6 +70,9 @@ from .validation import (
     check_random_state,
     check_triplets,
 )
+
+if TYPE_CHECKING:
+    from .model import SNet
 
 __all__ = ['OnlineSNet']
 
@@ -164,10 +172,13 @@ class OnlineSNet(PredictorMixin):
                     's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 's_block',
                     'random_state')
 
-    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 forgetting=0.9995, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
-                 s_steps=10, warmup=200, s_norm=None, m_norm=None, init='partition',
-                 init_noise=0.01, new_actions='grow', s_block='S', random_state=0):
+    def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
+                 retina_shape: tuple[int, int] | None = None, forgetting: float = 0.9995,
+                 buffer_size: int = 3000, p_steps: int = 5, m_steps: int = 5,
+                 s_every: int = 50, s_steps: int = 10, warmup: int = 200,
+                 s_norm: float | None = None, m_norm: float | None = None,
+                 init: str = 'partition', init_noise: float = 0.01, new_actions: str = 'grow',
+                 s_block: str = 'S', random_state: int | np.random.Generator | None = 0) -> None:
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -189,7 +200,7 @@ class OnlineSNet(PredictorMixin):
 
     # -- configuration ----------------------------------------------------------------------------
 
-    def get_params(self):
+    def get_params(self) -> dict[str, Any]:
         """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         params = json_params(self, self._PARAM_NAMES)
         for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
@@ -271,7 +282,9 @@ class OnlineSNet(PredictorMixin):
         self._allocate(n_pixels, n_actions, state.S, state.M, state.P)
 
     @classmethod
-    def from_batch(cls, model, I0=None, I1=None, actions=None, **params):
+    def from_batch(cls, model: SNet | OnlineSNet, I0: ArrayLike | None = None,
+                   I1: ArrayLike | None = None, actions: ArrayLike | None = None,
+                   **params: Any) -> Self:
         """Start an online model from a fitted :class:`SNet` (or OnlineSNet) ``model``.
 
         Parameters
@@ -313,7 +326,8 @@ class OnlineSNet(PredictorMixin):
 
     # -- the stream -------------------------------------------------------------------------------
 
-    def partial_fit(self, I0, I1, actions, motion=None):
+    def partial_fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+                    motion: ArrayLike | None = None) -> Self:
         """Update the model from one triplet or a mini-batch of consecutive triplets.
 
         A mini-batch of ``n`` enters the buffer and the statistics exactly as ``n`` single calls
@@ -429,7 +443,7 @@ class OnlineSNet(PredictorMixin):
         self._preq_weight = lam ** n * self._preq_weight + float(decay.sum())
 
     @property
-    def prequential_rmse_(self):
+    def prequential_rmse_(self) -> float:
         """RMSE of each triplet's prediction made before learning from it.
 
         Forgotten like the loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise
@@ -503,7 +517,7 @@ class OnlineSNet(PredictorMixin):
         self.M_ = _solver.solve_M(self.M_, self.P_, G, A, B, int(self.m_steps))
         _solver.gauge_M(self.M_, self.P_, self._m_norm())
 
-    def buffer_data(self):
+    def buffer_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Return the buffer in stream order: ``(I0, I1, actions, weights)``.
 
         ``weights[i] = forgetting^(n_seen_ - 1 - index_i)``, 1 for the newest triplet.
@@ -515,7 +529,7 @@ class OnlineSNet(PredictorMixin):
         return (self._buf_x[slots], self._buf_y[slots], self._buf_a[slots],
                 self._weights(self._buf_t[slots]))
 
-    def refine(self, n_rounds=1):
+    def refine(self, n_rounds: int = 1) -> Self:
         """Spend idle time on the buffer: ``n_rounds`` joint L-BFGS-B rounds, no new data.
 
         Between triplets (500 ms apart at 2 Hz, far longer than a :meth:`partial_fit` call;
@@ -569,7 +583,7 @@ class OnlineSNet(PredictorMixin):
 
     # -- prediction -------------------------------------------------------------------------------
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Predicted images after the moves.
 
         Parameters
@@ -591,16 +605,16 @@ class OnlineSNet(PredictorMixin):
         return np.einsum('nrt,nt->nr', Pa[actions], codes) @ self.S_
 
     @property
-    def n_buffered_(self):
+    def n_buffered_(self) -> int:
         """Triplets in the replay buffer now (at most ``buffer_size``)."""
         return self._buf_len
 
     @property
-    def ready_(self):
+    def ready_(self) -> bool:
         """True once updates have started: the buffer reached ``warmup`` or S has been stepped."""
         return self._buf_len >= self.warmup or self.n_s_steps_ > 0
 
-    def to_snet(self):
+    def to_snet(self) -> SNet:
         """Return a fitted :class:`SNet` holding a copy of the current S, M and P."""
         from .model import SNet
         check_is_fitted(self, 'S_', 'OnlineSNet.to_snet')
@@ -614,7 +628,7 @@ class OnlineSNet(PredictorMixin):
         model.history_ = [dict(h) for h in self.history_]
         return model
 
-    def memory_bytes(self):
+    def memory_bytes(self) -> int:
         """Bytes held by the buffer, statistics and parameters (bounded, see module docstring)."""
         check_is_fitted(self, 'S_', 'OnlineSNet.memory_bytes')
         arrays = (self._buf_x, self._buf_y, self._buf_a, self._buf_t, self.code_xx_,
@@ -625,7 +639,7 @@ class OnlineSNet(PredictorMixin):
 
     # -- persistence ------------------------------------------------------------------------------
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> None:
         """Write the model, its statistics and its buffer to ``path`` (npz, atomic, no pickle).
 
         Loading it and going on with :meth:`partial_fit` gives the same results as never
@@ -651,7 +665,7 @@ class OnlineSNet(PredictorMixin):
                         extra=meta)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a model written by :meth:`save`.
 
         Raises

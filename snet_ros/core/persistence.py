@@ -8,10 +8,14 @@ folder, fsync, then ``os.replace``. A reader never sees a half-written file, and
 leaves the previous file intact.
 """
 
+from __future__ import annotations
+
+from collections.abc import Mapping
 import io
 import json
 import os
 import tempfile
+from typing import Any
 import zipfile
 
 import numpy as np
@@ -23,7 +27,7 @@ __all__ = ['save_npz_atomic', 'load_npz', 'write_bytes_atomic']
 _META_KEY = '__meta__'
 
 
-def write_bytes_atomic(path, data):
+def write_bytes_atomic(path: str | os.PathLike, data: bytes) -> None:
     """Write ``data`` (bytes) to ``path`` atomically: temp file, fsync, rename."""
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
@@ -52,7 +56,9 @@ def write_bytes_atomic(path, data):
         os.close(dir_fd)
 
 
-def save_npz_atomic(path, arrays, *, kind, version, config=None, extra=None):
+def save_npz_atomic(path: str | os.PathLike, arrays: Mapping[str, np.ndarray], *, kind: str,
+                    version: int, config: dict[str, Any] | None = None,
+                    extra: dict[str, Any] | None = None) -> None:
     """Save ``arrays`` to ``path`` as an uncompressed npz, atomically.
 
     Parameters
@@ -85,7 +91,8 @@ def save_npz_atomic(path, arrays, *, kind, version, config=None, extra=None):
     write_bytes_atomic(path, buf.getvalue())
 
 
-def load_npz(path, *, kind, version):
+def load_npz(path: str | os.PathLike, *, kind: str, version: int
+             ) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
     """Load a file written by :func:`save_npz_atomic`; return ``(arrays, meta)``.
 
     Raises

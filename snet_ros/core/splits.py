@@ -2,7 +2,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Train / validation / test split of time-ordered triplets: contiguous time blocks, purged."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +37,7 @@ class Split:
     blocks: list
     note: str
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, Any]:
         """Return the counts and the block layout, for the report."""
         return {'method': 'contiguous time blocks, purged at boundaries',
                 'n_train': int(self.train.size), 'n_val': int(self.val.size),
@@ -42,7 +45,9 @@ class Split:
                 'blocks': list(self.blocks), 'note': self.note}
 
 
-def split_blocks(n, n_blocks=10, val_fraction=0.1, test_fraction=0.2, random_state=0):
+def split_blocks(n: int, n_blocks: int = 10, val_fraction: float = 0.1,
+                 test_fraction: float = 0.2,
+                 random_state: int | np.random.Generator | None = 0) -> Split:
     """Split ``n`` time-ordered triplets into train / val / test by contiguous blocks.
 
     Consecutive triplets of a recording are nearly the same (triplet ``k`` starts from the

@@ -2,9 +2,14 @@
 # SPDX-License-Identifier: Apache-2.0
 """A set of sensorimotor triplets ``(i0, i1, q)``: the data every model trains on."""
 
+from __future__ import annotations
+
 from dataclasses import dataclass
+import os
+from typing import Any, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .persistence import load_npz, save_npz_atomic
 from .validation import check_triplets
@@ -61,21 +66,21 @@ class Triplets:
                 msg = f'Triplets (stamps_ns): expected shape ({n},), got {self.stamps_ns.shape}'
                 raise ValueError(msg)
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.actions)
 
-    def subset(self, index):
+    def subset(self, index: ArrayLike | slice) -> Triplets:
         """Return the triplets at ``index`` (an int array or boolean mask)."""
         return Triplets(self.I0[index], self.I1[index], self.actions[index], self.retina_shape,
                         self.n_actions,
                         None if self.motion is None else self.motion[index],
                         None if self.stamps_ns is None else self.stamps_ns[index])
 
-    def as_fit_args(self):
+    def as_fit_args(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(I0, I1, actions)``, ready for ``estimator.fit(*t.as_fit_args())``."""
         return self.I0, self.I1, self.actions
 
-    def save(self, path, extra=None):
+    def save(self, path: str | os.PathLike, extra: dict[str, Any] | None = None) -> None:
         """Write to ``path`` (npz, atomic, no pickle)."""
         arrays = {'I0': self.I0.astype(np.float32), 'I1': self.I1.astype(np.float32),
                   'actions': self.actions}
@@ -87,7 +92,7 @@ class Triplets:
         save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=config, extra=extra)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
         cfg = meta['config']

@@ -2,13 +2,19 @@
 # SPDX-License-Identifier: Apache-2.0
 """Checks at the boundary of the core: they name the caller and the argument."""
 
+from __future__ import annotations
+
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ['check_images', 'check_actions', 'check_triplets', 'check_random_state',
            'check_is_fitted']
 
 
-def check_images(images, name, caller, n_pixels=None):
+def check_images(images: ArrayLike, name: str, caller: str,
+                 n_pixels: int | None = None) -> np.ndarray:
     """Return ``images`` as a finite float64 array of shape (n, n_pixels).
 
     Parameters
@@ -39,7 +45,8 @@ def check_images(images, name, caller, n_pixels=None):
     return arr
 
 
-def check_actions(actions, name, caller, n_samples, n_actions=None):
+def check_actions(actions: ArrayLike, name: str, caller: str, n_samples: int,
+                  n_actions: int | None = None) -> np.ndarray:
     """Return ``actions`` as an int64 array of shape (n_samples,) with ids in [0, n_actions)."""
     arr = np.asarray(actions)
     if arr.ndim != 1 or arr.shape[0] != n_samples:
@@ -63,7 +70,9 @@ def check_actions(actions, name, caller, n_samples, n_actions=None):
     return arr
 
 
-def check_triplets(I0, I1, actions, caller, n_pixels=None, n_actions=None, suffix=''):
+def check_triplets(I0: ArrayLike, I1: ArrayLike, actions: ArrayLike, caller: str,
+                   n_pixels: int | None = None, n_actions: int | None = None,
+                   suffix: str = '') -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate one set of triplets; return ``(I0, I1, actions)`` as float64, float64, int64.
 
     Parameters
@@ -85,7 +94,7 @@ def check_triplets(I0, I1, actions, caller, n_pixels=None, n_actions=None, suffi
     return I0, I1, actions
 
 
-def check_random_state(random_state):
+def check_random_state(random_state: int | np.random.Generator | None) -> np.random.Generator:
     """Turn None, an int or a Generator into one ``numpy.random.Generator``."""
     if isinstance(random_state, np.random.Generator):
         return random_state
@@ -95,7 +104,7 @@ def check_random_state(random_state):
     raise ValueError(msg)
 
 
-def check_is_fitted(estimator, attribute, caller):
+def check_is_fitted(estimator: Any, attribute: str, caller: str) -> None:
     """Raise NotFittedError unless ``estimator`` has the fitted ``attribute``."""
     from .errors import NotFittedError
     if getattr(estimator, attribute, None) is None:

@@ -8,10 +8,14 @@ The functions read the standard fields of ``sensor_msgs/msg/Image`` (``height``,
 messages or a ``types.SimpleNamespace``. Nothing here imports ROS.
 """
 
+from __future__ import annotations
+
 import array
+from typing import Any
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ImageFormatError
 
@@ -51,7 +55,7 @@ def _as_bytes_array(data):
     return np.asarray(data, dtype=np.uint8).reshape(-1)
 
 
-def image_msg_to_gray(msg):
+def image_msg_to_gray(msg: Any) -> np.ndarray:
     """Convert a ``sensor_msgs/Image``-like message to a grayscale float image.
 
     Parameters
@@ -119,7 +123,7 @@ def image_msg_to_gray(msg):
     return gray8.astype(np.float32) * np.float32(1.0 / 255.0)
 
 
-def compressed_msg_to_gray(msg):
+def compressed_msg_to_gray(msg: Any) -> np.ndarray:
     """Decode a ``sensor_msgs/CompressedImage``-like message to a grayscale float image.
 
     Parameters
@@ -153,7 +157,7 @@ def compressed_msg_to_gray(msg):
     return gray.astype(np.float32) * np.float32(scale)
 
 
-def to_gray(msg):
+def to_gray(msg: Any) -> np.ndarray:
     """Convert an ``Image`` or ``CompressedImage``-like message (has ``format``) to gray.
 
     See :func:`image_msg_to_gray` and :func:`compressed_msg_to_gray`.
@@ -163,7 +167,8 @@ def to_gray(msg):
     return image_msg_to_gray(msg)
 
 
-def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
+def to_retina(gray: ArrayLike, retina_shape: tuple[int, int] = (15, 15),
+              interpolation: str = 'area') -> np.ndarray:
     """Resize a grayscale frame to the retina and flatten it row-major.
 
     Parameters
@@ -208,7 +213,7 @@ def to_retina(gray, retina_shape=(15, 15), interpolation='area'):
 WRITE_ENCODINGS = ('mono8', 'mono16', '32FC1', 'rgb8', 'bgr8')
 
 
-def image_fields(image, encoding='mono8'):
+def image_fields(image: ArrayLike, encoding: str = 'mono8') -> dict[str, Any]:
     """Return the fields of a ``sensor_msgs/Image`` holding ``image``.
 
     The one encoder of the package: the sim's camera, the learner's retina images and maps,

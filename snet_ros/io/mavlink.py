@@ -15,12 +15,16 @@ with ``'receipt'`` the offset is the receiving clock minus ``time_boot_ms`` of t
 re-estimated when ``time_boot_ms`` goes back (an autopilot reboot).
 """
 
+from __future__ import annotations
+
+from collections.abc import Callable
 import logging
 import math
 import threading
+from typing import Any, Self
 
 from .errors import MotionError
-from .motion import pose_from_ned
+from .motion import Pose, pose_from_ned
 
 __all__ = ['MavlinkPoseReader', 'MAVLINK_TYPES']
 
@@ -51,7 +55,8 @@ class MavlinkPoseReader:
         before any ATTITUDE).
     """
 
-    def __init__(self, url, on_pose, now_ns, time_base='receipt', offset_s=0.0):
+    def __init__(self, url: str, on_pose: Callable[[Pose], object], now_ns: Callable[[], int],
+                 time_base: str = 'receipt', offset_s: float = 0.0) -> None:
         from pymavlink import mavutil
 
         self.url = url
@@ -70,12 +75,12 @@ class MavlinkPoseReader:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name='mavlink', daemon=True)
 
-    def start(self):
+    def start(self) -> Self:
         """Start the reader thread."""
         self._thread.start()
         return self
 
-    def stop(self, timeout=1.0):
+    def stop(self, timeout: float = 1.0) -> None:
         """Stop the thread and close the connection."""
         self._stop.set()
         self._thread.join(timeout)
@@ -113,7 +118,7 @@ class MavlinkPoseReader:
             if pose is not None:
                 self.on_pose(pose)
 
-    def handle(self, msg):
+    def handle(self, msg: Any) -> Pose | None:
         """Update the state from one message; return a Pose or None."""
         kind = msg.get_type()
         if kind not in self.counts:

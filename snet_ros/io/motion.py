@@ -7,11 +7,16 @@ Conventions follow REP 103: metres, radians, an ENU world frame (x east, y north
 (x, y, z, yaw) are kept; roll and pitch are dropped. Times are integer nanoseconds.
 """
 
+from __future__ import annotations
+
 import bisect
+from collections.abc import Iterable
 from dataclasses import dataclass
 import math
+from typing import Any, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import MotionError, TimeOrderError
 
@@ -32,17 +37,17 @@ class Pose:
     yaw: float
 
 
-def wrap_angle(angle):
+def wrap_angle(angle: ArrayLike) -> np.ndarray:
     """Wrap an angle (scalar or array, radians) into ``(-pi, pi]``."""
     return math.pi - np.mod(math.pi - np.asarray(angle, dtype=np.float64), 2.0 * math.pi)
 
 
-def stamp_to_ns(stamp):
+def stamp_to_ns(stamp: Any) -> int:
     """Turn a ``builtin_interfaces/Time``-like ``stamp`` (``sec``, ``nanosec``) into int ns."""
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
 
-def yaw_from_quaternion(x, y, z, w):
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     """Yaw (rotation about +z, radians in ``(-pi, pi]``) of the unit quaternion ``(x, y, z, w)``.
 
     ``yaw = atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))``, the z angle of the z-y'-x'' (yaw,
@@ -64,7 +69,7 @@ def _finite(value, name, caller):
     return value
 
 
-def pose_from_odometry(msg):
+def pose_from_odometry(msg: Any) -> Pose:
     """Read a :class:`Pose` from a ``nav_msgs/Odometry``-like message (ENU world frame).
 
     Uses ``header.stamp.sec/nanosec``, ``pose.pose.position.{x,y,z}`` and
@@ -83,7 +88,8 @@ def pose_from_odometry(msg):
     return Pose(stamp_to_ns(msg.header.stamp), *xyz, yaw_from_quaternion(*q))
 
 
-def ned_to_enu(x, y, z, yaw):
+def ned_to_enu(x: float, y: float, z: float, yaw: float
+               ) -> tuple[float, float, float, float]:
     """Convert a NED position and heading to ENU: ``(y, x, -z, pi/2 - yaw)`` (yaw wrapped).
 
     NED yaw is measured clockwise from north; ENU yaw counter-clockwise from east. The body
@@ -92,14 +98,14 @@ def ned_to_enu(x, y, z, yaw):
     return float(y), float(x), -float(z), float(wrap_angle(math.pi / 2.0 - float(yaw)))
 
 
-def pose_from_ned(t_ns, x, y, z, yaw):
+def pose_from_ned(t_ns: int, x: float, y: float, z: float, yaw: float) -> Pose:
     """Return a :class:`Pose` (ENU) from a NED position and NED yaw; see :func:`ned_to_enu`."""
     caller = 'pose_from_ned'
     vals = [_finite(v, n, caller) for v, n in zip((x, y, z, yaw), ('x', 'y', 'z', 'yaw'))]
     return Pose(int(t_ns), *ned_to_enu(*vals))
 
 
-def motion_delta(p0, p1, frame='world'):
+def motion_delta(p0: Pose, p1: Pose, frame: str = 'world') -> np.ndarray:
     """Return the move from pose ``p0`` to pose ``p1``.
 
     Parameters
@@ -148,7 +154,8 @@ class PoseTrack:
         otherwise drop it and count it in ``n_dropped``.
     """
 
-    def __init__(self, max_len=2000, max_gap_ns=500_000_000, strict=False):
+    def __init__(self, max_len: int | None = 2000, max_gap_ns: int | None = 500_000_000,
+                 strict: bool = False) -> None:
         if max_len is not None and int(max_len) < 2:
             msg = f'PoseTrack (max_len): must be at least 2 or None, got {max_len!r}'
             raise ValueError(msg)
@@ -160,7 +167,8 @@ class PoseTrack:
         self._poses = []
 
     @classmethod
-    def from_poses(cls, poses, max_gap_ns=500_000_000, strict=False):
+    def from_poses(cls, poses: Iterable[Pose], max_gap_ns: int | None = 500_000_000,
+                   strict: bool = False) -> Self:
         """Return an unbounded track holding ``poses`` (an iterable of :class:`Pose`)."""
         track = cls(max_len=None, max_gap_ns=max_gap_ns, strict=strict)
         for pose in poses:
@@ -173,15 +181,15 @@ class PoseTrack:
             return len(self._t) - self.max_len
         return 0
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self._t) - self._first()
 
     @property
-    def span_ns(self):
+    def span_ns(self) -> tuple[int, int] | None:
         """``(t_first, t_last)`` of the buffered poses, or None when empty."""
         return (self._t[self._first()], self._t[-1]) if self._t else None
 
-    def add(self, pose):
+    def add(self, pose: Pose) -> bool:
         """Append ``pose``; return False (or raise when ``strict``) if its time is not newer."""
         t = int(pose.t_ns)
         if self._t and t <= self._t[-1]:
@@ -199,14 +207,14 @@ class PoseTrack:
             del self._poses[:-self.max_len]
         return True
 
-    def discard_before(self, t_ns):
+    def discard_before(self, t_ns: int) -> None:
         """Forget poses not needed to interpolate at times ``>= t_ns``."""
         i = bisect.bisect_right(self._t, int(t_ns)) - 1
         if i > 0:
             del self._t[:i]
             del self._poses[:i]
 
-    def at(self, t_ns):
+    def at(self, t_ns: int) -> Pose | None:
         """Return the pose interpolated at ``t_ns``, or None if out of range or across a gap."""
         t = int(t_ns)
         times = self._t

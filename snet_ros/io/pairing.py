@@ -2,8 +2,11 @@
 # SPDX-License-Identifier: Apache-2.0
 """Subsample a frame stream to pairs of frames about ``dt`` apart, one frame at a time."""
 
+from __future__ import annotations
+
 from dataclasses import asdict, dataclass
 import logging
+from typing import Any
 
 from .errors import TimeOrderError
 
@@ -39,7 +42,7 @@ class PairerStats:
     n_backwards: int = 0
     n_repeats: int = 0
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, int]:
         """Return the counters as a plain dict (for logging or a diagnostics message)."""
         return asdict(self)
 
@@ -80,7 +83,8 @@ class FramePairer:
     stats : PairerStats
     """
 
-    def __init__(self, dt_s=0.5, tolerance_s=None, max_gap_factor=2.0, strict=False):
+    def __init__(self, dt_s: float = 0.5, tolerance_s: float | None = None,
+                 max_gap_factor: float | None = 2.0, strict: bool = False) -> None:
         dt_s = float(dt_s)
         if not dt_s > 0.0:
             msg = f'FramePairer (dt_s): must be > 0, got {dt_s!r}'
@@ -101,18 +105,18 @@ class FramePairer:
         self.stats = PairerStats()
         self.reset()
 
-    def reset(self):
+    def reset(self) -> None:
         """Forget the kept frame and the last time (counters are kept)."""
         self._kept_t = None
         self._kept_frame = None
         self._last_t = None
 
     @property
-    def last_kept_ns(self):
+    def last_kept_ns(self) -> int | None:
         """Time of the frame the next pair will start from, or None after a reset."""
         return self._kept_t
 
-    def keeps(self, t_ns):
+    def keeps(self, t_ns: int) -> bool:
         """Whether :meth:`push` at ``t_ns`` would keep the frame (it has no side effects).
 
         Lets a caller do expensive work (e.g. resizing) only for frames that will be kept.
@@ -122,7 +126,7 @@ class FramePairer:
             return True
         return t - self._kept_t >= self._min_ns
 
-    def push(self, t_ns, frame):
+    def push(self, t_ns: int, frame: Any) -> list[tuple[int, Any, int, Any]]:
         """Offer one frame; return the pairs it completes (a list of 0 or 1 pairs).
 
         Parameters

@@ -7,11 +7,17 @@ separately into 4 bins with k-means, concatenates the bins, and gives each uniqu
 its own action id (556 triplets gave 95 distinct actions).
 """
 
+from __future__ import annotations
+
+from collections.abc import Sequence
 from dataclasses import dataclass
 import logging
+import os
+from typing import Self
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from snet_ros.core.errors import ConvergenceWarning, NotFittedError
 from snet_ros.core.persistence import load_npz, save_npz_atomic
@@ -107,7 +113,8 @@ def _init_plus_plus(xs, k, rng):
     return np.sort(np.asarray(centres, dtype=np.float64))
 
 
-def kmeans_1d(x, n_clusters, random_state=0, init='k-means++', n_init=4, max_iter=300):
+def kmeans_1d(x: ArrayLike, n_clusters: int, random_state: int | np.random.Generator | None = 0,
+              init: str = 'k-means++', n_init: int = 4, max_iter: int = 300) -> KMeans1DResult:
     """Cluster 1-D data with Lloyd's algorithm on the sorted data.
 
     Minimises ``sum_i min_j (x_i - c_j)^2``. Each iteration assigns the sorted points to the
@@ -212,13 +219,13 @@ class ActionCoder:
         Row ``q`` is the bin combination of action ``q``.
     """
 
-    def __init__(self, unknown='error', order='appearance'):
+    def __init__(self, unknown: str = 'error', order: str = 'appearance') -> None:
         self.unknown = unknown
         self.order = order
         self.table_ = None
 
     @property
-    def n_actions_(self):
+    def n_actions_(self) -> int:
         """The number of action ids in the table."""
         self._check_fitted('n_actions_')
         return int(self.table_.shape[0])
@@ -232,7 +239,7 @@ class ActionCoder:
         self.table_ = np.asarray(table, dtype=np.int64).reshape(len(table), -1)
         self._ids = {tuple(row): q for q, row in enumerate(self.table_.tolist())}
 
-    def fit(self, bins):
+    def fit(self, bins: ArrayLike) -> Self:
         """Build the table from ``bins`` (array-like of int of shape (n, k)); return self."""
         if self.unknown not in _UNKNOWN:
             msg = f'ActionCoder (unknown): expected one of {_UNKNOWN}, got {self.unknown!r}'
@@ -250,7 +257,7 @@ class ActionCoder:
         self._set_table(combos)
         return self
 
-    def encode(self, bins):
+    def encode(self, bins: ArrayLike) -> np.ndarray:
         """Map ``bins`` (array-like of int of shape (n, k)) to action ids, int64 of shape (n,).
 
         Unseen combinations are handled by ``unknown`` (see the class docstring).
@@ -283,7 +290,7 @@ class ActionCoder:
                               self.n_actions_)
         return ids[inverse.reshape(-1)]
 
-    def decode(self, ids):
+    def decode(self, ids: ArrayLike) -> np.ndarray:
         """Map action ``ids`` (array-like of int of shape (n,)) to bin combinations, (n, k)."""
         self._check_fitted('decode')
         ids = np.asarray(ids, dtype=np.int64)
@@ -295,14 +302,14 @@ class ActionCoder:
     def _config(self):
         return {'unknown': self.unknown, 'order': self.order}
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> None:
         """Write the table to ``path`` (npz, atomic, no pickle)."""
         self._check_fitted('save')
         save_npz_atomic(path, {'table': self.table_}, kind=_CODER_KIND, version=_VERSION,
                         config=self._config())
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_CODER_KIND, version=_VERSION)
         coder = cls(**meta['config'])
@@ -346,8 +353,10 @@ class MotionQuantiser:
     coder_ : ActionCoder
     """
 
-    def __init__(self, n_bins=4, random_state=0, init='k-means++', n_init=4, max_iter=300,
-                 unknown='error', order='appearance'):
+    def __init__(self, n_bins: int | Sequence[int] = 4,
+                 random_state: int | np.random.Generator | None = 0,
+                 init: str = 'k-means++', n_init: int = 4, max_iter: int = 300,
+                 unknown: str = 'error', order: str = 'appearance') -> None:
         self.n_bins = n_bins
         self.random_state = random_state
         self.init = init
@@ -364,12 +373,12 @@ class MotionQuantiser:
             raise NotFittedError(msg)
 
     @property
-    def n_actions_(self):
+    def n_actions_(self) -> int:
         """The number of action ids (grows with ``unknown='new'``)."""
         self._check_fitted('n_actions_')
         return self.coder_.n_actions_
 
-    def fit(self, motions):
+    def fit(self, motions: ArrayLike) -> Self:
         """Fit the per-axis bins and the action table on ``motions`` (n, k); return self."""
         motions = _check_motions(motions, 'MotionQuantiser.fit')
         k = motions.shape[1]
@@ -400,7 +409,7 @@ class MotionQuantiser:
         self.n_bins_ = np.array([c.size for c in self.centres_], dtype=np.int64)
         self.n_features_in_ = len(self.centres_)
 
-    def transform(self, motions):
+    def transform(self, motions: ArrayLike) -> np.ndarray:
         """Per-axis bin indices, int64 (n, k), of ``motions`` (n, k) or one motion (k,)."""
         self._check_fitted('transform')
         motions = _check_motions(motions, 'MotionQuantiser.transform', self.n_features_in_)
@@ -409,22 +418,22 @@ class MotionQuantiser:
             bins[:, j] = np.searchsorted(edges, motions[:, j], side='left')
         return bins
 
-    def encode(self, motions):
+    def encode(self, motions: ArrayLike) -> np.ndarray:
         """Return the action ids, int64 (n,), of ``motions`` (n, k) or one motion (k,)."""
         return self.coder_.encode(self.transform(motions))
 
-    def fit_encode(self, motions):
+    def fit_encode(self, motions: ArrayLike) -> np.ndarray:
         """``fit(motions).encode(motions)``."""
         return self.fit(motions).encode(motions)
 
-    def action_motions(self):
+    def action_motions(self) -> np.ndarray:
         """Return the centre motion of each action, float64 (n_actions, k): what id ``q`` means."""
         self._check_fitted('action_motions')
         table = self.coder_.table_
         return np.stack([self.centres_[j][table[:, j]] for j in range(self.n_features_in_)],
                         axis=1)
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> None:
         """Write centres, edges and the action table to ``path`` (npz, atomic, no pickle)."""
         self._check_fitted('save')
         width = int(self.n_bins_.max())
@@ -444,7 +453,7 @@ class MotionQuantiser:
         save_npz_atomic(path, arrays, kind=_QUANTISER_KIND, version=_VERSION, config=config)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_QUANTISER_KIND, version=_VERSION)
         quantiser = cls(**meta['config'])

@@ -10,10 +10,13 @@ frame -> poses interpolated at both frame times (:class:`~snet_ros.io.motion.Pos
 Frames that will not be kept are neither decoded nor resized.
 """
 
+from __future__ import annotations
+
 from collections import deque
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass
 import logging
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -97,7 +100,7 @@ class BuilderStats:
     n_new_actions: int = 0
     n_triplets: int = 0
 
-    def as_dict(self):
+    def as_dict(self) -> dict[str, int]:
         """Return the counters as a plain dict."""
         return asdict(self)
 
@@ -153,10 +156,14 @@ class TripletBuilder:
         Fitted once warm-up is over.
     """
 
-    def __init__(self, retina_shape=(15, 15), dt_s=0.5, n_bins=4, warmup=100, frame='world',
-                 tolerance_s=None, max_gap_factor=2.0, interpolation='area',
-                 max_pose_gap_s=0.5, pose_buffer=2000, max_pending=64, unknown='new',
-                 quantiser=None, random_state=0, strict=False):
+    def __init__(self, retina_shape: tuple[int, int] = (15, 15), dt_s: float = 0.5,
+                 n_bins: int | Sequence[int] = 4, warmup: int = 100, frame: str = 'world',
+                 tolerance_s: float | None = None, max_gap_factor: float | None = 2.0,
+                 interpolation: str = 'area', max_pose_gap_s: float = 0.5,
+                 pose_buffer: int = 2000, max_pending: int = 64, unknown: str = 'new',
+                 quantiser: MotionQuantiser | None = None,
+                 random_state: int | np.random.Generator | None = 0,
+                 strict: bool = False) -> None:
         if frame not in ('world', 'body'):
             msg = f"TripletBuilder (frame): expected 'world' or 'body', got {frame!r}"
             raise ValueError(msg)
@@ -189,7 +196,7 @@ class TripletBuilder:
         self._warm = []  # warm-up records without action ids: (r0, r1, motion, t1)
 
     @property
-    def stats(self):
+    def stats(self) -> BuilderStats:
         """A :class:`BuilderStats` snapshot."""
         p = self.pairer.stats
         s = self._stats
@@ -199,16 +206,16 @@ class TripletBuilder:
         return BuilderStats(**asdict(s))
 
     @property
-    def n_actions(self):
+    def n_actions(self) -> int:
         """Current number of action ids (0 during warm-up)."""
         return 0 if self.quantiser_ is None else self.quantiser_.n_actions_
 
     @property
-    def n_warmup_buffered(self):
+    def n_warmup_buffered(self) -> int:
         """Pairs buffered for the warm-up fit."""
         return len(self._warm)
 
-    def add_image(self, t_ns, image):
+    def add_image(self, t_ns: int, image: Any) -> list[TripletRecord]:
         """Offer one camera frame; return the :class:`TripletRecord` s it completes.
 
         Parameters
@@ -243,7 +250,7 @@ class TripletBuilder:
         self._pending.extend(self.pairer.push(t, retina))
         return self._drain()
 
-    def add_pose(self, pose):
+    def add_pose(self, pose: Any) -> list[TripletRecord]:
         """Offer one pose (a :class:`Pose` or an Odometry-like message); return new records."""
         self._stats.n_poses += 1
         if not isinstance(pose, Pose):
@@ -258,7 +265,7 @@ class TripletBuilder:
         self.poses.add(pose)
         return self._drain()
 
-    def flush(self):
+    def flush(self) -> list[TripletRecord]:
         """End the warm-up now (fit on the buffered pairs) and return their records.
 
         Pairs still waiting for poses are left waiting. Returns ``[]`` if nothing is buffered
@@ -321,8 +328,14 @@ class TripletBuilder:
         return records
 
 
-def build_triplets(images, poses, retina_shape=(15, 15), dt_s=0.5, n_bins=4, frame='world',
-                   quantiser=None, random_state=0, return_stats=False, **kwargs):
+def build_triplets(images: Iterable[tuple[int, Any]], poses: Iterable[Any],
+                   retina_shape: tuple[int, int] = (15, 15), dt_s: float = 0.5,
+                   n_bins: int | Sequence[int] = 4, frame: str = 'world',
+                   quantiser: MotionQuantiser | None = None,
+                   random_state: int | np.random.Generator | None = 0,
+                   return_stats: bool = False, **kwargs: Any
+                   ) -> (tuple[Triplets, MotionQuantiser]
+                         | tuple[Triplets, MotionQuantiser, BuilderStats]):
     """Build a :class:`~snet_ros.core.triplets.Triplets` set from a recording, streaming.
 
     Unlike :class:`TripletBuilder`'s online warm-up, the quantiser is fitted on *all* pairs

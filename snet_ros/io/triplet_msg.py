@@ -26,10 +26,13 @@ The functions take and return plain values: :func:`encode_fields` gives the ``Im
 a dict (no ROS import), :func:`decode` reads any ``Image``-like object.
 """
 
+from __future__ import annotations
+
 import array
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ['TripletMsgError', 'DecodedTriplet', 'encode_fields', 'encode', 'decode',
            'META_LEN']
@@ -70,7 +73,8 @@ class DecodedTriplet(NamedTuple):
     frame_id: str
 
 
-def encode_fields(i0, i1, action, motion, retina_shape, n_actions, dt_s):
+def encode_fields(i0: ArrayLike, i1: ArrayLike, action: int, motion: ArrayLike,
+                  retina_shape: tuple[int, int], n_actions: int, dt_s: float) -> dict[str, Any]:
     """Encode a triplet as the fields of a ``sensor_msgs/msg/Image``.
 
     The fields are ``height``, ``width``, ``encoding``, ``is_bigendian``, ``step`` and ``data``.
@@ -113,7 +117,8 @@ def encode_fields(i0, i1, action, motion, retina_shape, n_actions, dt_s):
             'step': 4 * width, 'data': rows.tobytes()}
 
 
-def encode(header, i0, i1, action, motion, retina_shape, n_actions, dt_s):
+def encode(header: Any, i0: ArrayLike, i1: ArrayLike, action: int, motion: ArrayLike,
+           retina_shape: tuple[int, int], n_actions: int, dt_s: float) -> Any:
     """Return a ``sensor_msgs/msg/Image`` holding the triplet (imports ``sensor_msgs``)."""
     from sensor_msgs.msg import Image
 
@@ -127,7 +132,7 @@ def _buffer(data):
     return np.asarray(data, dtype=np.uint8).reshape(-1)
 
 
-def decode(msg):
+def decode(msg: Any) -> DecodedTriplet:
     """Read a triplet message (any object with the ``Image`` fields and a ``header``).
 
     Returns

@@ -14,8 +14,13 @@ Times are integer nanoseconds and strictly increasing per stream. Every failure 
 :class:`RecordingError` with a one-line message naming the file.
 """
 
-from pathlib import Path
+from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import Any
+
+from ._base import Recording
 from .csvlog import CsvRecording
 from .errors import RecordingError
 from .posefolder import PoseFolderRecording, find_pose_folder
@@ -29,7 +34,8 @@ SUPPORTED = ('a ROS 1 .bag file', 'a ROS 2 bag (folder with metadata.yaml, .mcap
              'a folder of images with a pose .txt (tx ty tz qx qy qz qw per line)')
 
 
-def open_recording(path, image_topic=None, odom_topic=None, **kwargs):
+def open_recording(path: str | os.PathLike, image_topic: str | None = None,
+                   odom_topic: str | None = None, **kwargs: Any) -> Recording:
     """Return the reader (not yet open; use it in a ``with`` block) for what ``path`` is.
 
     Parameters

@@ -4,12 +4,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import logging
+import os
 from pathlib import Path
+from typing import Self
 
 import cv2
 import numpy as np
 
+from ..motion import Pose
 from .errors import RecordingError
 
 __all__ = ['Recording']
@@ -27,7 +31,7 @@ class Recording:
 
     kind = 'recording'
 
-    def __init__(self, path):
+    def __init__(self, path: str | os.PathLike) -> None:
         self.path = Path(path)
         self.image_topic = None
         self.motion_topic = None
@@ -37,27 +41,27 @@ class Recording:
         self.picked = {}
         self._is_open = False
 
-    def open(self):
+    def open(self) -> None:
         """Open the recording; raise RecordingError when it cannot be read."""
         raise NotImplementedError
 
-    def close(self):
+    def close(self) -> None:
         """Release the file handles (idempotent)."""
         self._is_open = False
 
-    def images(self):
+    def images(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(t_ns, gray)`` with gray a float32 ndarray of shape (H, W) in [0, 1]."""
         raise NotImplementedError
 
-    def poses(self):
+    def poses(self) -> Iterator[Pose]:
         """Yield :class:`snet_ros.io.motion.Pose` in time order."""
         raise NotImplementedError
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         self.open()
         return self
 
-    def __exit__(self, exc_type, exc_val, exc_tb):
+    def __exit__(self, exc_type: object, exc_val: object, exc_tb: object) -> bool:
         self.close()
         return False
 

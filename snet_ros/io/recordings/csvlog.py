@@ -25,8 +25,12 @@ images themselves are read one at a time by ``images()``.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import csv
 import math
+import os
+
+import numpy as np
 
 from ..motion import Pose
 from ._base import Recording, read_gray_file
@@ -60,11 +64,11 @@ class CsvRecording(Recording):
 
     kind = 'csv'
 
-    def __init__(self, path):
+    def __init__(self, path: str | os.PathLike) -> None:
         super().__init__(path)
         self._rows = []
 
-    def open(self):
+    def open(self) -> None:
         """Read and check every row (not the images) of the CSV."""
         if self._is_open:
             return
@@ -145,18 +149,18 @@ class CsvRecording(Recording):
             raise RecordingError(msg)
         return rows
 
-    def close(self):
+    def close(self) -> None:
         """Forget the rows."""
         self._rows = []
         super().close()
 
-    def images(self):
+    def images(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(t_ns, gray)`` per row; gray float32 (H, W) in [0, 1], read when reached."""
         self._check_open()
         for t_ns, image_path, *_, line in self._rows:
             yield t_ns, read_gray_file(image_path, f' (row {line} of {self.path})')
 
-    def poses(self):
+    def poses(self) -> Iterator[Pose]:
         """Yield one :class:`~snet_ros.io.motion.Pose` per row (ENU, metres, radians)."""
         self._check_open()
         for t_ns, _, x, y, z, yaw, _ in self._rows:

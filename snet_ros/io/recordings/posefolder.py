@@ -25,8 +25,12 @@ parsed). Fewer pose lines than images is an error.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import logging
+import os
 from pathlib import Path
+
+import numpy as np
 
 from ..errors import MotionError
 from ..motion import Pose, pose_from_ned, yaw_from_quaternion
@@ -46,7 +50,8 @@ def _image_files(folder):
                   if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
 
 
-def find_pose_folder(path, images_dir=None, pose_file=None):
+def find_pose_folder(path: str | os.PathLike, images_dir: str | None = None,
+                     pose_file: str | None = None) -> tuple[Path, Path, str] | None:
     """Return ``(images folder, pose file, note)`` for a pose folder, or None if ``path`` isn't.
 
     Pose file: ``pose_file`` if given, else the ``*.txt`` in ``path`` whose name contains
@@ -116,7 +121,8 @@ class PoseFolderRecording(Recording):
 
     kind = 'pose_folder'
 
-    def __init__(self, path, frame='ned', rate_hz=10.0, images_dir=None, pose_file=None):
+    def __init__(self, path: str | os.PathLike, frame: str = 'ned', rate_hz: float = 10.0,
+                 images_dir: str | None = None, pose_file: str | None = None) -> None:
         super().__init__(path)
         self.frame = frame
         self.rate_hz = rate_hz
@@ -126,7 +132,7 @@ class PoseFolderRecording(Recording):
         self._files = []
         self._poses = []
 
-    def open(self):
+    def open(self) -> None:
         """List the images and read the pose lines they need."""
         if self._is_open:
             return
@@ -218,19 +224,19 @@ class PoseFolderRecording(Recording):
             raise RecordingError(msg) from err
         return Pose(t_ns, tx, ty, tz, yaw)
 
-    def close(self):
+    def close(self) -> None:
         """Forget the file list and poses."""
         self._files = []
         self._poses = []
         super().close()
 
-    def images(self):
+    def images(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(t_ns, gray)`` per image file, read when reached; float32 (H, W) in [0, 1]."""
         self._check_open()
         for pose, image_path in zip(self._poses, self._files):
             yield pose.t_ns, read_gray_file(image_path, f' (frame {image_path.name})')
 
-    def poses(self):
+    def poses(self) -> Iterator[Pose]:
         """Yield the :class:`~snet_ros.io.motion.Pose` of each image (ENU, metres, radians)."""
         self._check_open()
         yield from self._poses

@@ -35,11 +35,14 @@ trapezoid rule from ``x = y = 0`` at the first message::
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import logging
 import math
+import os
 import sqlite3
 import struct
 
+import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.highlevel.anyreader import AnyReaderError
 from rosbags.rosbag1 import ReaderError as Reader1Error
@@ -149,7 +152,8 @@ class RosbagRecording(Recording):
 
     kind = 'rosbag'
 
-    def __init__(self, path, image_topic=None, odom_topic=None, typestore=None):
+    def __init__(self, path: str | os.PathLike, image_topic: str | None = None,
+                 odom_topic: str | None = None, typestore: object | None = None) -> None:
         super().__init__(path)
         self._image_topic_arg = image_topic
         self._odom_topic_arg = odom_topic
@@ -160,7 +164,7 @@ class RosbagRecording(Recording):
         self.counts = {}
 
     # -- lifecycle ---------------------------------------------------------------------------
-    def open(self):
+    def open(self) -> None:
         """Open the bag, read its index and pick the topics."""
         if self._is_open:
             return
@@ -188,7 +192,7 @@ class RosbagRecording(Recording):
             raise
         self.n_images = self.counts.get(self.image_topic) if self.image_topic else None
 
-    def close(self):
+    def close(self) -> None:
         """Close the bag (idempotent)."""
         if self._reader is not None:
             reader, self._reader = self._reader, None
@@ -276,7 +280,7 @@ class RosbagRecording(Recording):
             msg = f'{self.path}: no {role} topic in the bag; topics: {self._topic_list()}'
             raise RecordingError(msg)
 
-    def images(self):
+    def images(self) -> Iterator[tuple[int, np.ndarray]]:
         """Yield ``(t_ns, gray)`` per message of ``image_topic``; gray float32 (H, W) in [0, 1].
 
         Decoding is :func:`snet_ros.io.images.to_gray`; an unsupported encoding or a message that
@@ -295,7 +299,7 @@ class RosbagRecording(Recording):
                 raise RecordingError(msg) from err
             yield t_ns, gray
 
-    def poses(self):
+    def poses(self) -> Iterator[Pose]:
         """Yield :class:`~snet_ros.io.motion.Pose` per message of ``motion_topic`` (ENU, m, rad).
 
         Odometry goes through :func:`snet_ros.io.motion.pose_from_odometry`; Navdata is
