@@ -10,7 +10,9 @@
   <maintainer email="snet-ros@example.com">snet_ros team</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- One exec_depend per runtime import. -->
+  <!-- One exec_depend per runtime import, each a key that rosdep resolves (README,
+       Install): ROS packages by name, Python libraries by their keys in ros/rosdistro
+       rosdep/python.yaml. -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
@@ -21,10 +23,10 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags and pymavlink have no rosdep keys in every distro: they come from pip
-       (install_requires in setup.py; scripts/setup.sh installs them). -->
-  <exec_depend>rosbags</exec_depend>
-  <exec_depend>pymavlink</exec_depend>
+  <!-- rosbags and pymavlink have no rosdep key (python.yaml has neither a python3-* nor a
+       *-pip key for them), so they are not listed here: a dependency rosdep cannot resolve
+       stops rosdep install for everything. They come from pip instead: setup.py's
+       install_requires, scripts/setup.sh, or pip install rosbags pymavlink. -->
 
   <test_depend>python3-pytest</test_depend>
 

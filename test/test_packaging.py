@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """The package builds with colcon into the layout ``ros2 run snet_ros <node>`` expects."""
 
+import ast
 import os
 from pathlib import Path
 import subprocess
@@ -95,7 +96,21 @@ def test_package_xml_declares_ament_python_and_apache_license():
     assert root.findtext('export/build_type') == 'ament_python'
     assert root.findtext('license') == 'Apache-2.0'
     exec_depends = {e.text for e in root.findall('exec_depend')}
-    assert {'rclpy', 'sensor_msgs', 'python3-numpy', 'rosbags'} <= exec_depends
+    assert {'rclpy', 'sensor_msgs', 'python3-numpy', 'python3-opencv'} <= exec_depends
+
+
+def test_pip_only_dependencies_stay_out_of_package_xml_and_in_install_requires():
+    # rosbags and pymavlink have no rosdep key; listing them would make
+    # `rosdep install --from-paths . --ignore-src` fail for every dependency.
+    root = ET.parse(REPO_ROOT / 'package.xml').getroot()
+    depends = {e.text for e in root if e.tag.endswith('depend')}
+    pip_only = {'rosbags', 'pymavlink'}
+    assert not pip_only & depends, f'package.xml lists pip-only packages: {pip_only & depends}'
+    setup_py = ast.parse((REPO_ROOT / 'setup.py').read_text())
+    requires = next(ast.literal_eval(kw.value) for node in ast.walk(setup_py)
+                    if isinstance(node, ast.Call) for kw in node.keywords
+                    if kw.arg == 'install_requires')
+    assert pip_only <= set(requires), f'setup.py install_requires lacks {pip_only - set(requires)}'
 
 
 def test_ros_domain_id_fixture_gives_a_locked_localhost_domain(ros_domain_id):
