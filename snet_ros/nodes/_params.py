@@ -87,6 +87,24 @@ def declare(node, table):
     return values
 
 
+# The ROS parameter type each Python default declares.
+_ROS_TYPES = {bool: 'bool', int: 'integer', float: 'double', str: 'string'}
+
+
 def describe(table):
-    """Markdown lines ``- name (default): description`` for docs."""
-    return [f'- `{p.name}` (default `{p.default!r}`): {p.description}' for p in table]
+    """Return the rows of a Markdown table of ``table``: name, type, default, run time, meaning.
+
+    ``scripts/gen_params_doc.py`` puts them into the README, so the documented parameters are
+    the declared ones. "run time" says whether ``ros2 param set`` may change the value.
+    """
+    lines = ['| parameter | type | default | run time | description |',
+             '|---|---|---|---|---|']
+    for p in table:
+        kind = _ROS_TYPES.get(type(p.default), type(p.default).__name__)
+        # YAML spelling for booleans, as in config/*.yaml
+        shown = str(p.default).lower() if isinstance(p.default, bool) else repr(p.default)
+        default = shown.replace('|', '\\|')
+        text = p.description.replace('|', '\\|')
+        lines.append(f"| `{p.name}` | {kind} | `{default}` | {'' if p.static else 'yes'} "
+                     f'| {text} |')
+    return lines
