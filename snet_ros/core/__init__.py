@@ -7,11 +7,13 @@
 - :class:`LinearNNet`, :class:`TanhNNet`, :class:`IdentityPredictor`,
   :class:`PatchMeanPredictor`: the paper's nets and the trivial predictors (:mod:`.baselines`).
 - :class:`Triplets`, :func:`split_blocks`, :func:`rmse`: data, splits and the error measure.
+- :class:`ExafferenceScorer`: the exafference score of a frame's residual (:mod:`.exafference`).
 - :func:`write_bytes_atomic`, :func:`save_npz_atomic`, :func:`load_npz`: model files.
 """
 
 from .baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, TanhNNet
 from .errors import ConvergenceWarning, ModelFileError, NotFittedError
+from .exafference import ExafferenceScore, ExafferenceScorer, residual_rmse
 from .metrics import rmse, rmse_per_action, rmse_per_pixel
 from .model import SNet
 from .online import OnlineSNet
@@ -24,6 +26,7 @@ __all__ = [
     'LinearNNet', 'TanhNNet', 'IdentityPredictor', 'PatchMeanPredictor',
     'Triplets', 'Split', 'split_blocks',
     'rmse', 'rmse_per_action', 'rmse_per_pixel',
+    'ExafferenceScorer', 'ExafferenceScore', 'residual_rmse',
     'ConvergenceWarning', 'ModelFileError', 'NotFittedError',
     'load_npz', 'save_npz_atomic', 'write_bytes_atomic',
 ]
