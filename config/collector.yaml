@@ -32,7 +32,7 @@ collector:
     unknown: 'new'
     # poses further apart are not interpolated between
     max_pose_gap_s: 0.5
-    # save the fitted quantiser here (atomic npz) and load it on start; '' keeps it in memory only
+    # save the fitted quantiser here (atomic npz) and load it on start; '': $ROS_HOME/snet_ros/quantiser.npz; 'none': in memory only
     quantiser_path: ''
     # seed of the k-means initialisation
     seed: 0

@@ -6,8 +6,10 @@ learner:
   ros__parameters:
     # batch: retrain SNet every train_every triplets; online: update an OnlineSNet from every triplet
     mode: 'batch'
-    # checkpoint file (atomic npz), resumed at start; '' disables checkpoints
-    model_path: 'snet_model.npz'
+    # checkpoint file (atomic npz), resumed at start; '': $ROS_HOME/snet_ros/snet_model.npz; 'none': no checkpoints
+    model_path: ''
+    # the collector's quantiser file, read to lay snet/mf_map out over the motion axes; '': $ROS_HOME/snet_ros/quantiser.npz; 'none': id order
+    quantiser_path: ''
     # most triplets kept for training (oldest dropped); online: the replay buffer
     buffer_size: 5000
     # batch: retrain after this many new triplets

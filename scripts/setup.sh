@@ -27,6 +27,7 @@ ROS_PACKAGES=(
     ros-jazzy-geometry-msgs
     ros-jazzy-std-msgs
     ros-jazzy-std-srvs
+    ros-jazzy-diagnostic-msgs
     colcon-common-extensions
     pytest
 )

@@ -18,11 +18,15 @@ Publishes
 - ``snet/triplets`` (``sensor_msgs/Image`` 32FC1, reliable, depth 100): one message per
   triplet, encoded as documented in :mod:`snet_ros.io.triplet_msg`.
 - ``snet/collector_status`` (``std_msgs/String``, JSON, every ``status_period_s``): counters.
+- ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``, every second): status ``collector``,
+  WARN while images or poses are missing or being dropped, ERROR when every image of the last
+  10 s was dropped (:mod:`._diagnostics`).
 
 The triplets come from :class:`snet_ros.io.TripletBuilder` (pairs ``dt_s`` apart, bilinear or
 area resize to the retina, per-axis 1-D k-means with ``n_bins`` bins fitted on the first
-``warmup`` pairs). The fitted quantiser is saved atomically to ``quantiser_path`` (when set)
-and loaded from there on the next start, so action ids stay the same across restarts.
+``warmup`` pairs). The fitted quantiser is saved atomically to ``quantiser_path`` (by default
+``$ROS_HOME/snet_ros/quantiser.npz``, where the learner also resumes its model from) and loaded
+from there on the next start, so action ids keep their meaning across restarts.
 
 Never crashes on bad input: a malformed image (encoding, size, step), NaN/inf odometry, a gap
 longer than ``max_gap_factor * dt_s`` or time going backwards (a looping bag, a sim reset) is
@@ -44,6 +48,8 @@ from ..core.errors import ModelFileError
 from ..io import MotionQuantiser, TripletBuilder, stamp_to_ns
 from ..io.images import ENCODINGS as ENCODINGS_INFO
 from ..io.triplet_msg import encode
+from ._diagnostics import ERROR, WARN, DiagnosticsPublisher, worst
+from ._files import resolve_path
 from ._params import Param, declare, in_range, non_negative, one_of, positive
 from ._spin import spin_node
 
@@ -77,7 +83,7 @@ PARAMS = (
           "'ignore' (drop the triplet)", one_of('new', 'ignore')),
     Param('max_pose_gap_s', 0.5, 'poses further apart are not interpolated between', positive),
     Param('quantiser_path', '', "save the fitted quantiser here (atomic npz) and load it on "
-          "start; '' keeps it in memory only"),
+          "start; '': $ROS_HOME/snet_ros/quantiser.npz; 'none': in memory only"),
     Param('seed', 0, 'seed of the k-means initialisation', non_negative),
     Param('camera_frame_id', '', "frame_id of the triplets; '' uses the images' frame_id"),
     Param('status_period_s', 2.0, 'period of snet/collector_status', positive),
@@ -114,6 +120,7 @@ class CollectorNode(Node):
     def __init__(self, **kwargs):
         super().__init__('collector', **kwargs)
         p = self.params = declare(self, PARAMS)
+        self.quantiser_path = resolve_path(p['quantiser_path'], 'quantiser.npz')
         self.retina_shape = (p['retina_height'], p['retina_width'])
         self.lock = threading.Lock()
         self.counts = dict.fromkeys(_COUNTERS, 0)
@@ -144,16 +151,18 @@ class CollectorNode(Node):
             self.create_subscription(Odometry, 'odom', self.on_pose, qos_profile_sensor_data)
             source = 'odom'
         self.create_timer(p['status_period_s'], self.publish_status)
+        self.diagnostics = DiagnosticsPublisher(self, self.stats, self.assess)
         self.get_logger().info(
             f"collector: {p['image_transport']} images + {source} -> snet/triplets, retina "
             f'{self.retina_shape}, dt {p["dt_s"]} s, {p["n_bins"]} bins, '
             + ('quantiser loaded' if self.builder.quantiser_ is not None
-               else f"warm-up {p['warmup']} pairs"))
+               else f"warm-up {p['warmup']} pairs")
+            + f", quantiser file {self.quantiser_path or 'off'}")
 
     # -- set-up ---------------------------------------------------------------------------------
 
     def _load_quantiser(self):
-        path = self.params['quantiser_path']
+        path = self.quantiser_path
         if not path or not os.path.exists(path):
             return None
         try:
@@ -253,7 +262,7 @@ class CollectorNode(Node):
         self._save_quantiser()
 
     def _save_quantiser(self):
-        path, q = self.params['quantiser_path'], self.builder.quantiser_
+        path, q = self.quantiser_path, self.builder.quantiser_
         if not path or q is None or q.n_actions_ == self._saved_actions:
             return
         try:
@@ -285,6 +294,35 @@ class CollectorNode(Node):
     def publish_status(self):
         """Publish the counters as JSON on ``snet/collector_status``."""
         self.status_pub.publish(String(data=json.dumps(self.stats())))
+
+    def assess(self, counts, recent):
+        """``/diagnostics``: level, message and key figures from the counters."""
+        findings = []
+        n_images = recent.get('n_images', 0)
+        dropped = recent.get('n_malformed_images', 0) + recent.get('n_bad_images', 0)
+        if n_images and dropped >= n_images:
+            findings.append((ERROR, f'all {n_images} images of the last 10 s were dropped'))
+        for key, text in (('n_malformed_images', 'malformed images dropped'),
+                          ('n_bad_images', 'images that do not decode dropped'),
+                          ('n_bad_poses', 'NaN or infinite poses dropped'),
+                          ('n_gaps', 'frame gaps (pairing restarted)'),
+                          ('n_no_pose', 'pairs without poses around them (pose gaps)'),
+                          ('n_time_backwards', 'jumps back in time (pairing restarted)')):
+            if recent.get(key, 0) > 0:
+                findings.append((WARN, f'{recent[key]} {text}'))
+        if not n_images:
+            findings.append((WARN, 'no camera images in the last 10 s'))
+        if not recent.get('n_poses', 0):
+            findings.append((WARN, 'no poses in the last 10 s'))
+        if counts['n_actions']:
+            idle = f"publishing triplets ({counts['n_actions']} actions)"
+        else:
+            idle = f"warming up the quantiser ({counts['warmup_buffered']} of " \
+                   f"{self.params['warmup']} pairs)"
+        level, message = worst(findings, idle)
+        values = {k: v for k, v in counts.items() if not isinstance(v, dict)}
+        values['quantiser_path'] = self.quantiser_path
+        return level, message, values
 
     def destroy_node(self):
         """Stop the MAVLink reader, then destroy the node."""

@@ -18,6 +18,8 @@ Publishes (all names remappable)
 - ``sim/environment`` (``std_msgs/String``, JSON, reliable, transient local, depth 1):
   ``{"environment": name, "since_ns": stamp of the first frame in it, "frame": index}``, at start
   and after each change.
+- ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``, every second): status ``sim``, WARN for
+  10 s after an environment switch failed (:mod:`._diagnostics`).
 
 The ``environment`` parameter can change at run time (``ros2 param set /sim environment
 dstripes`` or the ``set_parameters`` service; a name that is neither built in nor an existing
@@ -47,6 +49,7 @@ from std_msgs.msg import String
 from ..io.images import image_fields
 from ..sim import ENVIRONMENT_NAMES, get_environment
 from ..sim.world import FLIGHTS, CameraFlight
+from ._diagnostics import WARN, DiagnosticsPublisher, worst
 from ._params import Param, declare, non_negative, one_of, positive
 from ._spin import spin_node
 
@@ -127,10 +130,12 @@ class SimNode(Node):
         self.env_pub = self.create_publisher(String, 'sim/environment', latched)
         self.environment = p['environment']
         self.n_switches = 0
+        self.n_switch_errors = 0
         self.frame_count = 0
         self.start_ns = self.get_clock().now().nanoseconds
         self.period_ns = int(round(1e9 * p['time_scale'] / p['camera_rate_hz']))
         self.timer = self.create_timer(1.0 / p['camera_rate_hz'], self.on_timer)
+        self.diagnostics = DiagnosticsPublisher(self, self.counters, self.assess)
         self.get_logger().info(
             f"sim: {p['flight']} flight over {p['environment']!r}, camera "
             f"{p['camera_width']}x{p['camera_height']} {p['encoding']} at "
@@ -185,6 +190,7 @@ class SimNode(Node):
                 env = get_environment(os.path.expanduser(name), size=self.params['env_size'],
                                       random_state=self.params['seed'] + 1 + self.n_switches)
             except (ValueError, OSError) as err:
+                self.n_switch_errors += 1
                 self.get_logger().error(f'cannot switch to environment {name!r}: {err}',
                                         throttle_duration_sec=5.0)
                 return
@@ -194,6 +200,25 @@ class SimNode(Node):
             self.environment = name
         self.env_pub.publish(String(data=json.dumps(
             {'environment': name, 'since_ns': stamp_ns, 'frame': k})))
+
+    def counters(self):
+        """Frames published, environment switches made and refused."""
+        return {'n_frames': self.frame_count, 'n_switches': self.n_switches,
+                'n_switch_errors': self.n_switch_errors}
+
+    def assess(self, counts, recent):
+        """``/diagnostics``: level, message and key figures."""
+        findings = []
+        if recent.get('n_switch_errors', 0) > 0:
+            wanted = self.get_parameter('environment').value
+            findings.append((WARN, f'cannot switch to environment {wanted!r}; still flying over '
+                                   f'{self.environment!r}'))
+        level, message = worst(findings, f'flying over {self.environment!r}')
+        p = self.params
+        values = dict(counts, environment=self.environment, flight=p['flight'],
+                      camera_rate_hz=p['camera_rate_hz'], time_scale=p['time_scale'],
+                      frames_last_10s=recent.get('n_frames', 0))
+        return level, message, values
 
 
 def main(args=None):

@@ -29,7 +29,8 @@ from scipy import ndimage
 __all__ = [
     'BACKGROUND', 'categorical_palette', 'rf_argmax_labels', 'used_rfs', 'rf_centroids',
     'rf_components', 'contiguous_rfs', 'rf_map', 'rf_overlap_map', 'mf_argmax_labels',
-    'mf_layout', 'mf_map', 'flow_links', 'flow_map', 'predictor_matrix_image',
+    'mf_layout', 'mf_map', 'mf_axes_cells', 'mf_axes_map', 'flow_links', 'flow_map',
+    'predictor_matrix_image',
     'rmse_map_image', 'encode_png',
 ]
 
@@ -182,7 +183,7 @@ def rf_centroids(S, retina_shape):
 
 
 def rf_components(S, retina_shape):
-    """Number of 4-connected pieces of each RF's argmax region.
+    """Count the 4-connected pieces of each RF's argmax region.
 
     Parameters
     ----------
@@ -206,7 +207,7 @@ def rf_components(S, retina_shape):
 
 
 def contiguous_rfs(S, retina_shape):
-    """True when every RF's argmax region is a single 4-connected piece."""
+    """Return True when every RF's argmax region is a single 4-connected piece."""
     return all(n == 1 for n in rf_components(S, retina_shape).values())
 
 
@@ -326,9 +327,10 @@ def mf_layout(n_actions, grid_shape=(9, 9)):
     With ``grid_shape=(rows, cols)`` action id ``a`` sits at cell ``(a // cols, a % cols)``
     (row-major; for ActXY rows are ``dy`` and columns ``dx``, for ActRZ rows are zooms and
     columns rotations, the transpose of Fig. 7), and ``rows * cols`` must equal ``n_actions``.
-    With ``grid_shape=None`` (replay models, whose action ids have no geometry) the actions are laid
-    out in id order, row-major, in ``cols = ceil(sqrt(n))`` columns and ``ceil(n / cols)`` rows;
-    surplus cells at the end are background.
+    With ``grid_shape=None`` (action ids without a known geometry; quantised drone moves have
+    :func:`mf_axes_map`) the actions are laid out in id order, row-major, in
+    ``cols = ceil(sqrt(n))`` columns and ``ceil(n / cols)`` rows; surplus cells at the end are
+    background.
 
     Returns
     -------
@@ -370,6 +372,98 @@ def mf_map(M, grid_shape=(9, 9), scale=None):
     labels[:M.shape[0]] = _argmax_labels(M.T)
     return _paint_labels(labels.reshape(rows, cols), categorical_palette(M.shape[1]), scale,
                          grid=True, boundaries=grid_shape is not None)
+
+
+def _check_table(table, n_bins, caller):
+    table = np.asarray(table)
+    n_bins = np.asarray(n_bins, dtype=np.int64).reshape(-1)
+    if table.ndim != 2 or table.shape[1] != n_bins.size or not 1 <= n_bins.size <= 4:
+        msg = (f'{caller} (table): expected bins of shape (n_actions, k) with k = len(n_bins) '
+               f'in 1..4, got {table.shape} and {n_bins.size} axes')
+        raise ValueError(msg)
+    if np.any(n_bins < 1):
+        msg = f'{caller} (n_bins): expected positive bin counts, got {n_bins.tolist()}'
+        raise ValueError(msg)
+    table = table.astype(np.int64)
+    if table.size and (table.min() < 0 or np.any(table >= n_bins[None, :])):
+        msg = f'{caller} (table): bin indices must be in [0, n_bins) per axis'
+        raise ValueError(msg)
+    pad = 4 - n_bins.size       # missing axes have one bin
+    return (np.pad(table, ((0, 0), (0, pad))),
+            np.concatenate([n_bins, np.ones(pad, dtype=np.int64)]))
+
+
+def mf_axes_cells(table, n_bins):
+    """Cell of each action in the motion-axes layout of :func:`mf_axes_map`.
+
+    Parameters
+    ----------
+    table : array-like of int of shape (n_actions, k), k <= 4
+        Bin of each action on each motion axis ``(dx, dy, dz, dyaw)`` (a
+        :class:`~snet_ros.io.quantiser.MotionQuantiser`'s ``coder_.table_``); the ids are the
+        row numbers.
+    n_bins : array-like of int of shape (k,)
+        Bins per axis (``n_bins_``).
+
+    Returns
+    -------
+    cells : ndarray of int64 of shape (n_actions, 4)
+        ``(panel_row, panel_col, row, col) = (dz bin, dyaw bin, dy bin, dx bin)``.
+    """
+    table, _ = _check_table(table, n_bins, 'mf_axes_cells')
+    return table[:, [2, 3, 1, 0]].copy()
+
+
+def mf_axes_map(M, table, n_bins, scale=None):
+    """Movement fields laid out over the motion axes (Fig. 7 for drone actions).
+
+    Each panel is a ``dy x dx`` grid of bins (row ``b`` = bin ``b`` of ``dy``, column = bin of
+    ``dx``, bins in increasing order of their centre), like Fig. 7's ExpXY grid; there is one
+    panel per ``(dz, dyaw)`` bin pair, panels down by ``dz`` bin and across by ``dyaw`` bin,
+    separated by white gaps. A cell holds the argmax colour of its action's movement field;
+    bin combinations without an action id (never seen) and ids the model does not know yet are
+    :data:`BACKGROUND`. Field boundaries are drawn, since neighbouring cells are neighbouring
+    moves.
+
+    Parameters
+    ----------
+    M : ndarray of shape (n_actions, n_motors)
+        ``n_actions <= len(table)``.
+    table, n_bins
+        See :func:`mf_axes_cells`.
+    scale : int, optional
+        Pixels per cell; default so that the longer side is about 288 px (at least 8).
+
+    Returns
+    -------
+    rgb : ndarray of shape (H, W, 3), uint8
+        ``H = nz * ny * scale + (nz - 1) * gap`` and ``W = nyaw * nx * scale + (nyaw - 1) *
+        gap`` with ``gap = max(2, scale // 2)`` and ``(nx, ny, nz, nyaw) = n_bins``.
+    """
+    M = _check_fields(M, None, 'mf_axes_map', name='M')
+    table, n_bins = _check_table(table, n_bins, 'mf_axes_map')
+    if M.shape[0] > table.shape[0]:
+        msg = (f'mf_axes_map (M): {M.shape[0]} actions, but the table has bins for only '
+               f'{table.shape[0]}')
+        raise ValueError(msg)
+    nx, ny, nz, nyaw = (int(v) for v in n_bins)
+    if scale is None:
+        scale = max(8, 288 // max(nz * ny, nyaw * nx))
+    scale = _check_scale(scale, 'mf_axes_map')
+    gap = max(2, scale // 2)
+    labels = np.full((nz, nyaw, ny, nx), -1, dtype=np.int64)
+    cells = table[:M.shape[0]][:, [2, 3, 1, 0]]
+    labels[tuple(cells.T)] = _argmax_labels(M.T)
+    palette = categorical_palette(M.shape[1])
+    ph, pw = ny * scale, nx * scale
+    img = np.full((nz * ph + (nz - 1) * gap, nyaw * pw + (nyaw - 1) * gap, 3), 255,
+                  dtype=np.uint8)
+    for iz in range(nz):
+        for iw in range(nyaw):
+            r0, c0 = iz * (ph + gap), iw * (pw + gap)
+            img[r0:r0 + ph, c0:c0 + pw] = _paint_labels(labels[iz, iw], palette, scale,
+                                                        grid=True, boundaries=True)
+    return img
 
 
 def flow_links(S, Pq, threshold=0.25, include_self=False):

@@ -72,6 +72,14 @@ class NodeProcesses:
             self.stop(name)
 
 
+@pytest.fixture(autouse=True)
+def ros_home(tmp_path, monkeypatch):
+    """Point ``ROS_HOME`` (node files, ROS logs) into the test's folder, never ``~/.ros``."""
+    path = tmp_path / 'ros_home'
+    monkeypatch.setenv('ROS_HOME', str(path))
+    return path
+
+
 @pytest.fixture
 def node_procs(tmp_path, ros_domain_id):
     """A :class:`NodeProcesses` in the test's own ROS domain."""
