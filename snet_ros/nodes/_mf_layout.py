@@ -7,7 +7,8 @@ The learner sees action ids, not what they mean; the collector's
 id's bin on every motion axis. When that file is readable and covers every action of the model,
 the map is :func:`~snet_ros.viz.maps.mf_axes_map` (dx/dy grids, one panel per dz/dyaw bin);
 otherwise it is :func:`~snet_ros.viz.maps.mf_map` in id order. The file is read again only when
-its modification time changes (the collector rewrites it when it adds an action id).
+it changed (modification time, inode or size: the collector's atomic rewrite, when it adds an
+action id, makes a new inode).
 """
 
 import logging
@@ -15,7 +16,7 @@ import os
 
 from ..core.errors import ModelFileError
 from ..io.quantiser import MotionQuantiser
-from ..viz.maps import mf_axes_map, mf_map
+from ..viz.maps import mf_map_of_moves
 
 __all__ = ['QuantiserLayout']
 
@@ -27,7 +28,7 @@ class QuantiserLayout:
 
     def __init__(self, path):
         self.path = path
-        self._mtime = None
+        self._key = None
         self._bins = None   # (table, n_bins) of the last good read
 
     def bins(self):
@@ -35,11 +36,12 @@ class QuantiserLayout:
         if not self.path:
             return None
         try:
-            mtime = os.stat(self.path).st_mtime_ns
+            st = os.stat(self.path)
         except OSError:
             return self._bins
-        if mtime != self._mtime:
-            self._mtime = mtime
+        key = (st.st_mtime_ns, st.st_ino, st.st_size)
+        if key != self._key:
+            self._key = key
             try:
                 q = MotionQuantiser.load(self.path)
                 self._bins = (q.coder_.table_, q.n_bins_)
@@ -49,7 +51,4 @@ class QuantiserLayout:
 
     def mf_map(self, M):
         """Draw the MF map of ``M`` (n_actions, n_motors): motion axes when known, else ids."""
-        bins = self.bins()
-        if bins is not None and M.shape[0] <= bins[0].shape[0] and bins[0].shape[1] <= 4:
-            return mf_axes_map(M, *bins)
-        return mf_map(M, grid_shape=None)
+        return mf_map_of_moves(M, *(self.bins() or (None, None)))

@@ -6,8 +6,10 @@ Works on any file written by :meth:`snet_ros.core.model.SNet.save`, including th
 node's (extra arrays and metadata are ignored, except a ``protocol`` entry ``'xy'``/``'rz'`` in
 the user metadata, which labels the action grid). Writes PNGs and an ``index.html`` showing
 them: the RF map with its Voronoi split, the RF overlap, the MF map (on the 9x9 action grid if
-the model has 81 actions, in id order otherwise), and for a few actions the flow map and the
-predictor matrix ``P^q``.
+the model has 81 actions; over the motion axes of a MotionQuantiser, a dx/dy grid per dz/dyaw
+bin, when the file embeds one, as replay's models do, or ``--quantiser`` names one, such as the
+collector's; in id order otherwise), and for a few actions the flow map and the predictor
+matrix ``P^q``.
 """
 
 import argparse
@@ -59,8 +61,25 @@ def load_any_model(path):
             raise batch_err from None
 
 
-def inspect_model(path, out_dir, actions=None, threshold=0.25):
+def _quantiser_bins(model_path, quantiser_path):
+    """``(table, n_bins)`` of ``quantiser_path``, or of the quantiser the model embeds, or None."""
+    from snet_ros.io.quantiser import MotionQuantiser
+    if quantiser_path is not None:
+        q = MotionQuantiser.load(quantiser_path)
+        return q.coder_.table_, q.n_bins_
+    from .replay import ReplayError, load_replay_model
+    try:
+        _, q, _ = load_replay_model(model_path)
+    except (ReplayError, ValueError, KeyError, OSError):
+        return None
+    return q.coder_.table_, q.n_bins_
+
+
+def inspect_model(path, out_dir, actions=None, threshold=0.25, quantiser=None):
     """Draw the maps of the model at ``path`` into ``out_dir``; return the written paths.
+
+    ``quantiser`` (a :meth:`MotionQuantiser.save` file) lays the MF map out over its motion
+    axes; by default the quantiser embedded in the model file is used, if any.
 
     Raises
     ------
@@ -105,9 +124,15 @@ def inspect_model(path, out_dir, actions=None, threshold=0.25):
         g = protocol.action_params.reshape(rows, cols, 2)
         axes = dict(row_values=list(g[:, 0, 1]), col_values=list(g[0, :, 0]),
                     row_label=protocol.axis_labels[1], col_label=protocol.axis_labels[0])
-    save('mf_map.png', figures.mf_map_figure(M, grid_shape, **axes),
-         'Movement fields on the 9x9 action grid' if grid_shape else
-         f'Movement fields of {n_actions} actions (no grid: id order)')
+    bins = None if protocol is not None else _quantiser_bins(path, quantiser)
+    if bins is not None and M.shape[0] <= len(bins[0]) and len(bins[1]) <= 4:
+        save('mf_map.png', maps.mf_axes_map(M, *bins),
+             f'Movement fields over the motion axes (bins {list(map(int, bins[1]))}): a dx '
+             '(across) by dy (down) grid per dz (down) and dyaw (across) bin')
+    else:
+        save('mf_map.png', figures.mf_map_figure(M, grid_shape, **axes),
+             'Movement fields on the 9x9 action grid' if grid_shape else
+             f'Movement fields of {n_actions} actions (no grid: id order)')
     for q in actions:
         q = int(q)
         Pq = model.predictors([q])[0]
@@ -153,10 +178,15 @@ def main(args=None):
                         help='action ids whose flow map and predictor to draw')
     parser.add_argument('--threshold', type=float, default=0.25,
                         help='flow-map link threshold on P^q entries (default 0.25)')
+    parser.add_argument('--quantiser', default=None,
+                        help="MotionQuantiser file (e.g. the collector's quantiser_path) to lay "
+                        'the MF map out over the motion axes; default: the one the model '
+                        'file embeds, if any')
     parsed = parser.parse_args(argv)
     from snet_ros.core.errors import ModelFileError
     try:
-        paths = inspect_model(parsed.model, parsed.out, parsed.actions, parsed.threshold)
+        paths = inspect_model(parsed.model, parsed.out, parsed.actions, parsed.threshold,
+                              parsed.quantiser)
     except (ModelFileError, ValueError, OSError) as err:
         print(f'snet-inspect: error: {err}', file=sys.stderr)
         return 2

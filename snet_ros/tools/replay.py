@@ -31,8 +31,9 @@ Output files
 set), with the fitted quantiser embedded (``extra_arrays['quantiser_npz']``, the bytes of a
 :meth:`MotionQuantiser.save` file; read both with :func:`load_replay_model`);
 ``model_<k>.npz`` for every SNet; ``quantiser.npz``; ``triplets.npz``; ``report.json``;
-``rf_map_<k>.png``, ``mf_map_<k>.png``; ``rmse_map_<model>.png`` (per-pixel test RMSE, one
-colour scale for all models).
+``rf_map_<k>.png``, ``mf_map_<k>.png`` (laid out over the quantiser's motion axes: a dx/dy
+grid per dz/dyaw bin, :func:`snet_ros.viz.maps.mf_axes_map`); ``rmse_map_<model>.png``
+(per-pixel test RMSE, one colour scale for all models).
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the file and the problem),
 1 an unexpected internal error, 130 interrupted.
@@ -379,7 +380,7 @@ def _write_outputs(folder, triplets, quantiser, split, models, results, report):
     """Write every file into ``folder`` (a fresh temporary folder); return the file names."""
     from snet_ros.core.metrics import rmse_per_pixel
     from snet_ros.core.persistence import write_bytes_atomic
-    from snet_ros.viz.maps import mf_map, rf_map, rmse_map_image
+    from snet_ros.viz.maps import mf_map_of_moves, rf_map, rmse_map_image
 
     folder = Path(folder)
     _, qbytes = _quantiser_bytes(quantiser, folder)
@@ -398,7 +399,8 @@ def _write_outputs(folder, triplets, quantiser, split, models, results, report):
         if name == best:
             shutil.copyfile(folder / f'model_{k}.npz', folder / 'model.npz')
         _write_png(folder / f'rf_map_{k}.png', rf_map(model.S_, triplets.retina_shape))
-        _write_png(folder / f'mf_map_{k}.png', mf_map(model.M_, grid_shape=None))
+        _write_png(folder / f'mf_map_{k}.png',
+                   mf_map_of_moves(model.M_, quantiser.coder_.table_, quantiser.n_bins_))
     report['model_file'] = None if best is None else {'file': 'model.npz', 'model': best,
                                                        'chosen_by': f'lowest {key}'}
     eval_set = split.test if len(split.test) else split.train

@@ -29,7 +29,8 @@ from scipy import ndimage
 __all__ = [
     'BACKGROUND', 'categorical_palette', 'rf_argmax_labels', 'used_rfs', 'rf_centroids',
     'rf_components', 'contiguous_rfs', 'rf_map', 'rf_overlap_map', 'mf_argmax_labels',
-    'mf_layout', 'mf_map', 'mf_axes_cells', 'mf_axes_map', 'flow_links', 'flow_map',
+    'mf_layout', 'mf_map', 'mf_axes_cells', 'mf_axes_map', 'mf_map_of_moves', 'flow_links',
+    'flow_map',
     'predictor_matrix_image',
     'rmse_map_image', 'encode_png',
 ]
@@ -464,6 +465,26 @@ def mf_axes_map(M, table, n_bins, scale=None):
             img[r0:r0 + ph, c0:c0 + pw] = _paint_labels(labels[iz, iw], palette, scale,
                                                         grid=True, boundaries=True)
     return img
+
+
+def mf_map_of_moves(M, table=None, n_bins=None, scale=None):
+    """Movement-field map of quantised moves: over the motion axes when the bins are known.
+
+    :func:`mf_axes_map` when ``table`` and ``n_bins`` are given (a
+    :class:`~snet_ros.io.quantiser.MotionQuantiser`'s ``coder_.table_`` and ``n_bins_``), hold
+    at most 4 axes and cover every action of ``M``; else :func:`mf_map` in id order (a model
+    with more actions than the table knows, or no quantiser at all).
+
+    Returns
+    -------
+    rgb : ndarray of shape (H, W, 3), uint8
+    """
+    M = _check_fields(M, None, 'mf_map_of_moves', name='M')
+    if table is not None and n_bins is not None:
+        table = np.asarray(table)
+        if table.ndim == 2 and table.shape[1] <= 4 and M.shape[0] <= table.shape[0]:
+            return mf_axes_map(M, table, n_bins, scale=scale)
+    return mf_map(M, grid_shape=None, scale=scale)
 
 
 def flow_links(S, Pq, threshold=0.25, include_self=False):
