@@ -197,8 +197,11 @@ class OnlineTrainer:
                 host.counts['n_updated'] += n
                 self._since_checkpoint += n
             if state is not None:
-                self._install(state, resumed=op == 'online_start'
-                              and reply.get('source') != 'scratch')
+                self._install(state)
+                if op == 'online_start':
+                    # only now: a status published in between would say resumed without n_seen
+                    with host.lock:
+                        host.resumed = reply.get('source') != 'scratch'
         finally:
             with host.lock:
                 self.in_flight = False
@@ -211,7 +214,7 @@ class OnlineTrainer:
                 host.get_logger().error(f'cannot checkpoint: {err}', throttle_duration_sec=5.0)
             host.publish_maps()
 
-    def _install(self, state, resumed):
+    def _install(self, state):
         grown = state['grown_actions']
         self.host.counts['n_grown_actions'] = len(grown)
         self.info.update(n_seen=state['n_seen'], ready=state['ready'],
@@ -225,6 +228,4 @@ class OnlineTrainer:
                   'n_actions': state['n_actions'],
                   'retina_shape': None if shape is None else [int(v) for v in shape]}
         model = snet_from_reply(params, state, state['n_pixels'], state['n_actions'])
-        # only now: a status published in between would say resumed without n_seen
-        self.host.install_model(model, level=state['prequential_rmse'], keep_level=True,
-                                resumed=resumed or None)
+        self.host.install_model(model, level=state['prequential_rmse'], keep_level=True)

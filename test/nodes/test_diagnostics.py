@@ -19,6 +19,7 @@ from snet_ros.io.images import image_fields
 
 _msgs = pytest.importorskip('diagnostic_msgs.msg')
 DiagnosticArray, DiagnosticStatus = _msgs.DiagnosticArray, _msgs.DiagnosticStatus
+from snet_ros.nodes import _diagnostics as _diag  # noqa: E402 -- needs diagnostic_msgs
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 LEVEL = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
@@ -48,6 +49,45 @@ def _wait_level(listener, name, level, procs, timeout=30, contains=''):
 def _record(listener):
     listener.record(DiagnosticArray, '/diagnostics', QoSProfile(depth=100))
 
+
+# -- the shared helper, without DDS ---------------------------------------------------------------
+
+def test_worst_keeps_the_most_severe_findings_and_an_ok_message_otherwise():
+    E, W = _diag.ERROR, _diag.WARN
+    assert _diag.worst([], 'all fine') == (_diag.OK, 'all fine')
+    assert _diag.worst([(W, 'a'), (E, 'b'), (W, 'c'), (E, 'd')], 'fine') == (E, 'b; d')
+    assert _diag.worst([(W, 'a')], 'fine') == (W, 'a')
+
+
+def test_diagnostic_array_holds_one_named_status_with_text_values():
+    from builtin_interfaces.msg import Time
+
+    msg = _diag.diagnostic_array(Time(sec=5), 'learner', _diag.WARN, 'careful',
+                           {'n': 3, 'rmse': 0.123456789, 'model': None, 'mode': 'batch'})
+    assert msg.header.stamp.sec == 5 and len(msg.status) == 1
+    status = msg.status[0]
+    assert status.name == 'learner' and status.level == WARN and status.message == 'careful'
+    assert _values(status) == {'n': '3', 'rmse': '0.123457', 'model': '', 'mode': 'batch'}
+
+
+def test_recent_counts_the_growth_over_the_window_only():
+    class FakeNode:
+        def create_publisher(self, *args):
+            return None
+
+        def create_timer(self, *args):
+            return None
+
+    diag = _diag.DiagnosticsPublisher(FakeNode(), dict, None, window_s=10.0)
+    t0 = diag.history[0][0]
+    # counters start at 0: what happened before the first tick counts
+    assert diag.recent(t0 + 1, {'n_bad': 2, 'mode': 'x', 'flag': True}) == {'n_bad': 2}
+    assert diag.recent(t0 + 5, {'n_bad': 3}) == {'n_bad': 3}
+    assert diag.recent(t0 + 12, {'n_bad': 3}) == {'n_bad': 1}     # since the tick at t0 + 1
+    assert diag.recent(t0 + 25, {'n_bad': 3}) == {'n_bad': 0}     # the problem is 20 s old
+
+
+# -- the nodes over DDS ---------------------------------------------------------------------------
 
 def test_each_node_reports_its_own_status_and_files_go_under_ros_home(node_procs, listener,
                                                                      ros_home):
