@@ -69,6 +69,7 @@ def _start_nodes(args, workdir):
     collector = {'retina_height': 9, 'retina_width': 9, 'warmup': 50,
                  'quantiser_path': os.path.join(workdir, 'quantiser.npz')}
     learner = {'model_path': args.model_path or os.path.join(workdir, 'model.npz'),
+               'quantiser_path': collector['quantiser_path'],     # for the MF map's layout
                'train_every': 250, 'min_triplets': 250, 'n_sensors': 6, 'n_motors': 6,
                'mode': args.mode, 'online_warmup': 100, 'online_s_every': 25,
                'buffer_size': 2000, 'forgetting': 0.998, 'exafference_threshold': 2.0}
