@@ -310,10 +310,10 @@ class CollectorNode(Node):
                           ('n_time_backwards', 'jumps back in time (pairing restarted)')):
             if recent.get(key, 0) > 0:
                 findings.append((WARN, f'{recent[key]} {text}'))
-        if not n_images:
-            findings.append((WARN, 'no camera images in the last 10 s'))
-        if not recent.get('n_poses', 0):
-            findings.append((WARN, 'no poses in the last 10 s'))
+        for key, what in (('n_images', 'camera images'), ('n_poses', 'poses')):
+            if not recent.get(key, 0):
+                when = 'in the last 10 s' if counts[key] else 'yet'
+                findings.append((WARN, f'no {what} {when}'))
         if counts['n_actions']:
             idle = f"publishing triplets ({counts['n_actions']} actions)"
         else:
