@@ -30,6 +30,8 @@ __all__ = ['main', 'RECENT']
 #: Scored frames the exafference figures of a progress line are taken over.
 RECENT = 100
 DT_NS = 500_000_000
+#: Seconds the nodes may take to start and report before the demo gives up.
+STARTUP_LIMIT_S = 120.0
 
 
 def _parse(argv):
@@ -123,9 +125,12 @@ def main(args=None):
                              lambda m: state['object'].__setitem__(_stamp_ns(m),
                                                                    m.point.z > 0.5), 100)
     ok = True
-    start = last = time.monotonic()
     try:
-        while time.monotonic() - start < args.duration:
+        # The flight clock starts when the collector and learner report: on a loaded machine
+        # starting three Python processes and discovering each other can take many seconds.
+        ok = _wait_for_nodes(node, procs, state, workdir)
+        start = last = time.monotonic()
+        while ok and time.monotonic() - start < args.duration:
             rclpy.spin_once(node, timeout_sec=0.1)
             dead = [n for n, (p, _) in procs.items() if p.poll() is not None]
             if dead:
@@ -143,6 +148,25 @@ def main(args=None):
         _stop(procs)
     _print_model(model_path, workdir)
     return 0 if ok else 1
+
+
+def _wait_for_nodes(node, procs, state, workdir, limit_s=STARTUP_LIMIT_S):
+    """Spin until the collector has camera images and poses and the learner reports."""
+    import rclpy
+
+    t0 = time.monotonic()
+    while not (state['collector'].get('n_images') and state['collector'].get('n_poses')
+               and state['status']):
+        if time.monotonic() - t0 > limit_s:
+            print(f'snet-demo: the nodes did not report within {limit_s:.0f} s; see {workdir}')
+            return False
+        dead = [n for n, (p, _) in procs.items() if p.poll() is not None]
+        if dead:
+            print(f'snet-demo: {", ".join(dead)} exited early; see {workdir}')
+            return False
+        rclpy.spin_once(node, timeout_sec=0.1)
+    print(f'snet-demo: nodes up after {time.monotonic() - t0:.1f} s; flying for the duration')
+    return True
 
 
 def _stamp_ns(msg):
