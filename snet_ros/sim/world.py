@@ -45,10 +45,54 @@ from ..core.validation import check_random_state
 from .environments import get_environment
 from .retina import sample_retina
 
-__all__ = ['FLIGHTS', 'CameraFlight', 'FlightState']
+__all__ = ['FLIGHTS', 'CameraFlight', 'FlightState', 'bouncing_square', 'draw_square']
 
 FLIGHTS = ('xy', 'rz', 'random')
 _AR = 0.7
+
+
+def bouncing_square(t_s, camera_shape, size_px, speed_px_s, start_xy, direction, start_s=0.0,
+                    on_s=3.0, off_s=3.0):
+    """Where the external object (module docstring) is at flight time ``t_s``.
+
+    Parameters
+    ----------
+    t_s : float
+    camera_shape : tuple of int
+        ``(height, width)`` of the image it moves over.
+    size_px, speed_px_s : float
+        Side of the square and its speed, camera pixels (per second).
+    start_xy : ndarray of shape (2,)
+        Start point as fractions in [0, 1] of the free span along x and y.
+    direction : ndarray of shape (2,)
+        Unit direction of travel (x, y).
+    start_s, on_s, off_s : float
+        The visibility schedule.
+
+    Returns
+    -------
+    visible : bool
+    xy : tuple of float or None
+        Top-left corner in camera pixels while visible.
+    """
+    if t_s < start_s:
+        return False, None
+    period = on_s + off_s
+    if period > 0 and (t_s - start_s) % period >= on_s:
+        return False, None
+    ch, cw = camera_shape
+    span = np.array([cw, ch], dtype=np.float64) - size_px
+    # bounce: a triangle wave over [0, span] along each axis
+    travel = np.asarray(start_xy) * span + np.asarray(direction) * speed_px_s * t_s
+    pos = np.abs((travel + span) % (2 * span) - span) if np.all(span > 0) else np.zeros(2)
+    return True, (float(pos[0]), float(pos[1]))
+
+
+def draw_square(img, xy, size_px, value):
+    """Paint the object's square (top-left ``xy``, rounded to pixels) into ``img`` in place."""
+    x0, y0 = (int(round(v)) for v in xy)
+    img[y0:y0 + size_px, x0:x0 + size_px] = value
+    return img
 
 
 class FlightState:
@@ -168,17 +212,11 @@ class CameraFlight:
         return FlightState(t_s, x % w, y % h, z, yaw, self.mpp, visible, obj)
 
     def _object(self, t_s):
-        if not self.object_enabled or t_s < self.object_start_s:
+        if not self.object_enabled:
             return False, None
-        period = self.object_on_s + self.object_off_s
-        if period > 0 and (t_s - self.object_start_s) % period >= self.object_on_s:
-            return False, None
-        ch, cw = self.camera_shape
-        span = np.array([cw, ch], dtype=np.float64) - self.object_size_px
-        # bounce: a triangle wave over [0, span] along each axis
-        travel = self._object_start_xy * span + self._object_dir * self.object_speed_px_s * t_s
-        pos = np.abs((travel + span) % (2 * span) - span) if np.all(span > 0) else np.zeros(2)
-        return True, (float(pos[0]), float(pos[1]))
+        return bouncing_square(t_s, self.camera_shape, self.object_size_px,
+                               self.object_speed_px_s, self._object_start_xy, self._object_dir,
+                               self.object_start_s, self.object_on_s, self.object_off_s)
 
     def frame(self, t_s):
         """Render the camera image at ``t_s``.
@@ -194,7 +232,5 @@ class CameraFlight:
         img = sample_retina(self.env, [[st.x_px, st.y_px]], self.camera_shape, st.yaw, zoom,
                             border='wrap').reshape(self.camera_shape)
         if st.object_visible:
-            x0, y0 = (int(round(v)) for v in st.object_xy)
-            size = self.object_size_px
-            img[y0:y0 + size, x0:x0 + size] = self.object_value
+            draw_square(img, st.object_xy, self.object_size_px, self.object_value)
         return img, st

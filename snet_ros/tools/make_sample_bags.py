@@ -2,6 +2,9 @@
 # SPDX-License-Identifier: Apache-2.0
 """Write the sample recordings of ``bags/`` from the project's own simulator, deterministically.
 
+Also :func:`write_forward_bag`, a parameterised forward-looking flight (seed, ground texture,
+speed, duration, external object) for evaluating models on many different flights.
+
 Run ``python -m snet_ros.tools.make_sample_bags [--out bags] [--seconds 280]``.
 
 The flight
@@ -41,6 +44,23 @@ The recordings
 
 :data:`FPS` = 4 is the lowest rate at which pairing at ``dt = 0.5 s`` keeps every other frame
 with a frame period to spare (the pairer keeps a frame once ``dt - 0.01 s`` has passed).
+``ardrone_forward.bag`` (ROS 1, bz2 chunks, the ardrone_autonomy layout with image_transport's
+compressed topic), :func:`write_forward_bag`:
+    a forward-looking AR.Drone-like flight (paper IV-G). The plan is :func:`flight_plan` with
+    ``seed`` :data:`FORWARD_SEED` and :data:`FORWARD_SIDE_P`: legs flown forward 70 % of the
+    time, left or right 12.5 % each, back 5 %, so the camera mostly sees the ground expand and
+    the view turn, over :func:`make_terrain` (seed ``FORWARD_SEED``) with a treeline and a
+    cloudy sky (:class:`snet_ros.sim.forward_camera.ForwardCamera`: 64x36 pixels, 80 degrees
+    across, pitched 10 degrees down, 3x3 sub-pixels per pixel). Topics:
+    ``/ardrone/front/image_raw/compressed`` ``sensor_msgs/CompressedImage`` (JPEG quality
+    :data:`FORWARD_JPEG_QUALITY`) at :data:`FPS`; ``/ardrone/navdata`` as above;
+    ``/ardrone/front/camera_info`` ``sensor_msgs/CameraInfo`` (``K``, ``P``; no distortion)
+    and ``/tf_static`` ``tf2_msgs/TFMessage`` (``ardrone_base_link`` ->
+    ``ardrone_front_cam``, the rotation from the optical frame to the body, i.e. the pitch),
+    once each at the start: what the geometric oracle needs besides the poses. With
+    ``object=True`` also ``/sim/object`` (``geometry_msgs/PointStamped``, the external object's
+    ground truth per frame).
+
 Every message's ``header.stamp`` equals its bag time. The motion streams start before the
 first frame and end after the last one, so every pair of frames has poses around it.
 """
@@ -61,11 +81,15 @@ from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from snet_ros.io.recordings.ardrone import NAVDATA_MSG, NAVDATA_TYPE
-from snet_ros.sim import make_environment, sample_retina
+from snet_ros.sim import get_environment, make_environment, sample_retina
+from snet_ros.sim.forward_camera import ForwardCamera
+from snet_ros.sim.world import bouncing_square, draw_square
 
-__all__ = ['ARDRONE_BAG', 'Flight', 'MCAP_BAG', 'NAVDATA_MSG', 'NAVDATA_TYPE', 'flight_plan',
-           'main', 'make_terrain', 'navdata_typestore', 'render_frames', 'simulate_flight',
-           'write_ardrone_bag', 'write_mcap_bag', 'write_samples']
+__all__ = ['ARDRONE_BAG', 'FORWARD_BAG', 'Flight', 'MCAP_BAG', 'NAVDATA_MSG', 'NAVDATA_TYPE',
+           'flight_plan', 'forward_flight', 'forward_ground', 'forward_object_schedule',
+           'forward_typestore', 'main', 'make_terrain', 'navdata_typestore',
+           'render_forward_frames', 'render_frames', 'simulate_flight', 'write_ardrone_bag',
+           'write_forward_bag', 'write_mcap_bag', 'write_samples']
 
 ARDRONE_BAG = 'ardrone_sim.bag'
 MCAP_BAG = 'sim_flight_mcap'
@@ -92,6 +116,19 @@ YAW_TURN_DEG = (20.0, 60.0)
 TURN_S = 2.0
 TERRAIN_WEIGHT = 0.95
 TERRAIN_BAND_PX = (1024.0, 64.0)
+FORWARD_BAG = 'ardrone_forward.bag'
+FORWARD_DURATION_S = 240.0
+FORWARD_SEED = 11
+FORWARD_SIDE_P = (0.7, 0.125, 0.05, 0.125)
+FORWARD_SHAPE = (36, 64)
+FORWARD_HFOV_DEG = 80.0
+FORWARD_PITCH_DEG = 10.0
+FORWARD_OVERSAMPLE = 3
+FORWARD_JPEG_QUALITY = 85
+FORWARD_CAMERA_FRAME = 'ardrone_front_cam'
+FORWARD_OBJECT_PX = 8
+FORWARD_OBJECT_SPEED = 10.0
+FORWARD_OBJECT_VALUE = 1.0
 
 
 
@@ -127,14 +164,16 @@ class Flight:
     ----------
     duration_s : float
         At most :data:`PLAN_S`.
+    seed, cruise_ms, side_p
+        See :func:`flight_plan`.
     """
 
-    def __init__(self, duration_s):
+    def __init__(self, duration_s, seed=PLAN_SEED, cruise_ms=CRUISE_MS, side_p=None):
         self.duration_s = float(duration_s)
         if not 0 < self.duration_s <= PLAN_S:
             msg = f'Flight (duration_s): must be in (0, {PLAN_S:g}] s, got {duration_s!r}'
             raise ValueError(msg)
-        self.plan = flight_plan()
+        self.plan = flight_plan(seed, cruise_ms, side_p)
         p = self.plan
         self._knots = p['t'][1:]
         self._dv = np.diff(p['v'], axis=0)
@@ -166,8 +205,17 @@ class Flight:
         return c * vx + s * vy, -s * vx + c * vy, vz
 
 
-def flight_plan():
-    """The leg plan of the module doc (deterministic: ``default_rng(PLAN_SEED)``).
+def flight_plan(seed=PLAN_SEED, cruise_ms=CRUISE_MS, side_p=None):
+    """The leg plan of the module doc (deterministic: ``default_rng(seed)``).
+
+    Parameters
+    ----------
+    seed : int, default=PLAN_SEED
+    cruise_ms : float, default=CRUISE_MS
+        Speed along the legs, m/s.
+    side_p : sequence of 4 float, optional
+        Probabilities of flying a leg forward, left, back or right of the heading; default
+        uniform (drawn as ``rng.integers(4)``, which the shipped down-looking samples use).
 
     Returns
     -------
@@ -178,7 +226,15 @@ def flight_plan():
         ``heading`` (n,) the heading flown on each leg, ``xy`` (n + 1, 2) and ``z`` (n + 1,)
         the nominal waypoints (corners before smoothing).
     """
-    rng = np.random.default_rng(PLAN_SEED)
+    if not float(cruise_ms) > 0:
+        msg = f'flight_plan (cruise_ms): must be > 0 m/s, got {cruise_ms!r}'
+        raise ValueError(msg)
+    if side_p is not None:
+        side_p = np.asarray(side_p, dtype=np.float64)
+        if side_p.shape != (4,) or np.any(side_p < 0) or not np.isclose(side_p.sum(), 1.0):
+            msg = f'flight_plan (side_p): expected 4 probabilities summing to 1, got {side_p}'
+            raise ValueError(msg)
+    rng = np.random.default_rng(seed)
     xy, z, t = [np.zeros(2)], [Z_REF], [0.0]
     heading, v, climb, dyaw, headings = 0.0, [], [], [0.0], []
     while t[-1] < PLAN_S + 10:
@@ -189,19 +245,20 @@ def flight_plan():
             heading += turn
             dyaw.append(turn)
         for _ in range(1000):
-            side = math.radians(90.0 * rng.integers(4))  # forward, left, back, right
+            pick = rng.integers(4) if side_p is None else rng.choice(4, p=side_p)
+            side = math.radians(90.0 * pick)  # forward, left, back, right
             length = rng.uniform(*LEG_M)
             direction = np.array([math.cos(heading + side), math.sin(heading + side)])
             end = xy[-1] + length * direction
             if np.abs(end).max() <= BOX_M:
                 break
         rate = CLIMB_MS * rng.choice((-1.0, 0.0, 1.0))
-        duration = length / CRUISE_MS
+        duration = length / cruise_ms
         # climb at CLIMB_MS, or slower where the leg would leave the altitude band
         rate = (min(max(z[-1] + rate * duration, ALT_M[0]), ALT_M[1]) - z[-1]) / duration
         xy.append(end)
         z.append(z[-1] + rate * duration)
-        v.append(CRUISE_MS * direction)
+        v.append(cruise_ms * direction)
         climb.append(rate)
         headings.append(heading)
         t.append(t[-1] + duration)
@@ -397,13 +454,208 @@ def write_mcap_bag(path, duration_s=DURATION_S, fps=FPS, odom_hz=ODOM_HZ, env=No
     return path
 
 
+def _quaternion(rot):
+    """Return the unit quaternion ``(x, y, z, w)``, ``w >= 0``, of a rotation matrix (3, 3)."""
+    m = np.asarray(rot, dtype=np.float64)
+    w = math.sqrt(max(0.0, 1.0 + m[0, 0] + m[1, 1] + m[2, 2])) / 2
+    x = math.sqrt(max(0.0, 1.0 + m[0, 0] - m[1, 1] - m[2, 2])) / 2
+    y = math.sqrt(max(0.0, 1.0 - m[0, 0] + m[1, 1] - m[2, 2])) / 2
+    z = math.sqrt(max(0.0, 1.0 - m[0, 0] - m[1, 1] + m[2, 2])) / 2
+    x = math.copysign(x, m[2, 1] - m[1, 2])
+    y = math.copysign(y, m[0, 2] - m[2, 0])
+    z = math.copysign(z, m[1, 0] - m[0, 1])
+    return x, y, z, w
+
+
+def forward_typestore():
+    """:func:`navdata_typestore` plus ``tf2_msgs/msg/TFMessage`` (for ``/tf_static``)."""
+    ts = navdata_typestore()
+    ts.register(get_types_from_msg('geometry_msgs/TransformStamped[] transforms',
+                                   'tf2_msgs/msg/TFMessage'))
+    return ts
+
+
+def _camera_info(ts, t_ns, geometry):
+    h, w = geometry.shape
+    K = geometry.K
+    P = np.hstack([K, np.zeros((3, 1))])
+    roi = ts.types['sensor_msgs/msg/RegionOfInterest'](x_offset=0, y_offset=0, height=0,
+                                                        width=0, do_rectify=False)
+    return ts.types['sensor_msgs/msg/CameraInfo'](
+        header=_header(ts, t_ns, FORWARD_CAMERA_FRAME, 0), height=h, width=w,
+        distortion_model='plumb_bob', D=np.zeros(5), K=K.reshape(-1), R=np.eye(3).reshape(-1),
+        P=P.reshape(-1), binning_x=0, binning_y=0, roi=roi)
+
+
+def _tf_static(ts, t_ns, geometry):
+    t = ts.types
+    qx, qy, qz, qw = _quaternion(geometry.body_from_optical)
+    tf = t['geometry_msgs/msg/TransformStamped'](
+        header=_header(ts, t_ns, 'ardrone_base_link', 0), child_frame_id=FORWARD_CAMERA_FRAME,
+        transform=t['geometry_msgs/msg/Transform'](
+            translation=t['geometry_msgs/msg/Vector3'](x=0.0, y=0.0, z=0.0),
+            rotation=t['geometry_msgs/msg/Quaternion'](x=qx, y=qy, z=qz, w=qw)))
+    return t['tf2_msgs/msg/TFMessage'](transforms=[tf])
+
+
+def forward_ground(texture='terrain', seed=FORWARD_SEED):
+    """Make the ground of a forward flight: ``'terrain'`` is :func:`make_terrain` (seed).
+
+    Anything else is passed to :func:`snet_ros.sim.get_environment` (a built-in name of size
+    :data:`ENV_SIZE` seeded with ``seed``, an image path, or an array in [0, 1]).
+    """
+    if isinstance(texture, str) and texture == 'terrain':
+        return make_terrain(ENV_SIZE, random_state=seed)
+    return get_environment(texture, size=ENV_SIZE, random_state=seed)
+
+
+def forward_flight(duration_s=FORWARD_DURATION_S, seed=FORWARD_SEED, speed_m_s=CRUISE_MS):
+    """Plan a forward flight: a :class:`Flight` with mostly forward legs (module doc)."""
+    return Flight(duration_s, seed=seed, cruise_ms=speed_m_s, side_p=FORWARD_SIDE_P)
+
+
+def render_forward_frames(flight, times_s, camera, object_schedule=None):
+    """Yield ``(uint8 frame, object visible)`` per time, from :class:`ForwardCamera` ``camera``.
+
+    ``object_schedule`` is a function ``t -> (visible, xy)`` (see
+    :func:`snet_ros.sim.world.bouncing_square`); visible squares are painted at
+    :data:`FORWARD_OBJECT_VALUE`.
+    """
+    x, y, z, yaw = flight.pose(np.asarray(times_s, dtype=np.float64))
+    for k, t in enumerate(times_s):
+        img = camera.render((x[k], y[k], z[k], yaw[k]))
+        visible = False
+        if object_schedule is not None:
+            visible, xy = object_schedule(float(t))
+            if visible:
+                draw_square(img, xy, FORWARD_OBJECT_PX, FORWARD_OBJECT_VALUE)
+        yield np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8), visible
+
+
+def forward_object_schedule(seed, shape):
+    """Schedule the external object of a forward flight: a bouncing square, on 3 s, off 3 s.
+
+    Its start point and direction come from ``default_rng(seed + 1000)``.
+    """
+    rng = np.random.default_rng(int(seed) + 1000)
+    angle = rng.uniform(0, 2 * math.pi)
+    direction = np.array([math.cos(angle), math.sin(angle)])
+    start = rng.uniform(0, 1, 2)
+
+    def schedule(t_s):
+        return bouncing_square(t_s, shape, FORWARD_OBJECT_PX, FORWARD_OBJECT_SPEED, start,
+                               direction, start_s=0.0, on_s=3.0, off_s=3.0)
+    return schedule
+
+
+def write_forward_bag(path, duration_s=FORWARD_DURATION_S, seed=FORWARD_SEED, texture='terrain',
+                      speed_m_s=CRUISE_MS, object=False,  # noqa: A002 (the promised name)
+                      fps=FPS, navdata_hz=NAVDATA_HZ,
+                      shape=FORWARD_SHAPE, hfov_deg=FORWARD_HFOV_DEG,
+                      pitch_deg=FORWARD_PITCH_DEG, quality=FORWARD_JPEG_QUALITY, ground=None):
+    """Write a forward-looking AR.Drone-like flight (module doc) as a ROS 1 bag; return ``path``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    duration_s : float, default=FORWARD_DURATION_S
+        At most :data:`PLAN_S`; a shorter flight is the start of a longer one (same seed).
+    seed : int, default=FORWARD_SEED
+        Seeds the plan, the ground (``'terrain'`` or a built-in name), the far field and the
+        object.
+    texture : str, os.PathLike or ndarray, default='terrain'
+        Ground texture (:func:`forward_ground`).
+    speed_m_s : float, default=CRUISE_MS
+        Speed along the legs.
+    object : bool, default=False
+        Paint the external object and record its ground truth on ``/sim/object``
+        (``geometry_msgs/PointStamped``: ``point.z`` 1 when visible, ``x, y`` its top-left
+        corner in pixels), one per frame with the frame's stamp.
+    fps, navdata_hz : float
+        Camera and Navdata rates.
+    shape, hfov_deg, pitch_deg
+        Camera (:class:`snet_ros.sim.forward_camera.ForwardCamera`).
+    quality : int or None, default=FORWARD_JPEG_QUALITY
+        JPEG quality of ``/ardrone/front/image_raw/compressed``; ``None`` writes raw mono8
+        ``sensor_msgs/Image`` on ``/ardrone/front/image_raw`` instead.
+    ground : ndarray, optional
+        A ready ground texture (skips :func:`forward_ground`; for tests).
+    """
+    path = Path(path)
+    flight = forward_flight(duration_s, seed, speed_m_s)
+    env = forward_ground(texture, seed) if ground is None else ground
+    camera = ForwardCamera(env, shape, hfov_deg, pitch_deg, metres_per_pixel=METRES_PER_PX,
+                           oversample=FORWARD_OVERSAMPLE, random_state=seed)
+    ts = forward_typestore()
+    frame_times = _times(duration_s, fps)
+    nav_times = _times(duration_s, navdata_hz, lead_s=0.25)
+    schedule = forward_object_schedule(seed, camera.shape) if object else None
+    writer = Writer1(path)
+    writer.set_compression(Writer1.CompressionFormat.BZ2)
+    with writer:
+        if quality is None:
+            cam = writer.add_connection('/ardrone/front/image_raw', 'sensor_msgs/msg/Image',
+                                        typestore=ts)
+        else:
+            cam = writer.add_connection('/ardrone/front/image_raw/compressed',
+                                        'sensor_msgs/msg/CompressedImage', typestore=ts)
+        info = writer.add_connection('/ardrone/front/camera_info', 'sensor_msgs/msg/CameraInfo',
+                                     typestore=ts)
+        tfs = writer.add_connection('/tf_static', 'tf2_msgs/msg/TFMessage', typestore=ts,
+                                    latching=1)
+        nav = writer.add_connection('/ardrone/navdata', NAVDATA_TYPE, typestore=ts)
+        obj = None
+        if object:
+            obj = writer.add_connection('/sim/object', 'geometry_msgs/msg/PointStamped',
+                                        typestore=ts)
+        first_ns = _ns(min(frame_times[0], nav_times[0]))
+        writer.write(tfs, first_ns, ts.serialize_ros1(_tf_static(ts, first_ns, camera),
+                                                      'tf2_msgs/msg/TFMessage'))
+        writer.write(info, first_ns, ts.serialize_ros1(_camera_info(ts, first_ns, camera),
+                                                       'sensor_msgs/msg/CameraInfo'))
+        frames = render_forward_frames(flight, frame_times, camera, schedule)
+        events = _merged([(_ns(t), 1, (k, t)) for k, t in enumerate(frame_times)],
+                         [(_ns(t), 0, (k, t)) for k, t in enumerate(nav_times)])
+        for t_ns, kind, (k, t_s) in events:
+            if kind == 0:
+                msg = _navdata(ts, t_ns, k, t_s, flight)
+                writer.write(nav, t_ns, ts.serialize_ros1(msg, NAVDATA_TYPE))
+                continue
+            img, visible = next(frames)
+            if quality is None:
+                msg = _image(ts, t_ns, k, img)
+                writer.write(cam, t_ns, ts.serialize_ros1(msg, 'sensor_msgs/msg/Image'))
+            else:
+                ok, buf = cv2.imencode('.jpg', img, [cv2.IMWRITE_JPEG_QUALITY, int(quality)])
+                if not ok:
+                    msg = f'{path}: OpenCV could not encode a JPEG frame'
+                    raise RuntimeError(msg)
+                msg = ts.types['sensor_msgs/msg/CompressedImage'](
+                    header=_header(ts, t_ns, FORWARD_CAMERA_FRAME, k), format='jpeg',
+                    data=buf.reshape(-1))
+                writer.write(cam, t_ns,
+                             ts.serialize_ros1(msg, 'sensor_msgs/msg/CompressedImage'))
+            if obj is not None:
+                point = ts.types['geometry_msgs/msg/Point'](x=0.0, y=0.0, z=0.0)
+                if visible:
+                    ox, oy = schedule(float(t_s))[1]
+                    point = ts.types['geometry_msgs/msg/Point'](x=ox, y=oy, z=1.0)
+                msg = ts.types['geometry_msgs/msg/PointStamped'](
+                    header=_header(ts, t_ns, FORWARD_CAMERA_FRAME, k), point=point)
+                writer.write(obj, t_ns, ts.serialize_ros1(msg, 'geometry_msgs/msg/PointStamped'))
+    return path
+
+
 def write_samples(out, duration_s=DURATION_S):
-    """Write both samples into ``out`` (replacing old ones only once both are written).
+    """Write the three samples into ``out`` (replacing old ones only once all are written).
+
+    ``duration_s`` is the length of the two down-looking samples; the forward one is
+    :data:`FORWARD_DURATION_S` long (or ``duration_s`` if that is shorter).
 
     Returns
     -------
     paths : dict of str to Path
-        ``'ardrone'`` and ``'mcap'``.
+        ``'ardrone'``, ``'mcap'`` and ``'forward'``.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -412,8 +664,10 @@ def write_samples(out, duration_s=DURATION_S):
     try:
         write_ardrone_bag(tmp / ARDRONE_BAG, duration_s, env=env)
         write_mcap_bag(tmp / MCAP_BAG, duration_s, env=env)
+        write_forward_bag(tmp / FORWARD_BAG, min(duration_s, FORWARD_DURATION_S))
         paths = {}
-        for key, name in (('ardrone', ARDRONE_BAG), ('mcap', MCAP_BAG)):
+        for key, name in (('ardrone', ARDRONE_BAG), ('mcap', MCAP_BAG),
+                          ('forward', FORWARD_BAG)):
             target = out / name
             if target.is_dir():
                 shutil.rmtree(target)

@@ -26,10 +26,55 @@ def env():
 
 
 def test_shipped_samples_exist_and_are_under_5_mb_in_total():
-    paths = [BAGS / samples.ARDRONE_BAG, BAGS / samples.MCAP_BAG]
+    paths = [BAGS / samples.ARDRONE_BAG, BAGS / samples.MCAP_BAG, BAGS / samples.FORWARD_BAG]
     assert all(p.exists() for p in paths)
-    assert sum(_size(p) for p in paths) < 5_000_000
-    assert 'make_sample_bags' in (BAGS / 'README.md').read_text()
+    assert _size(BAGS) < 5_000_000
+    readme = (BAGS / 'README.md').read_text()
+    assert 'make_sample_bags' in readme and samples.FORWARD_BAG in readme
+
+
+def test_forward_sample_has_the_driver_topics_and_what_the_oracle_needs():
+    from snet_ros.experiments.forward import geometry_from_recording
+    with AnyReader([BAGS / samples.FORWARD_BAG]) as reader:
+        topics = {name: info.msgtype for name, info in reader.topics.items()}
+    assert topics == {'/ardrone/front/image_raw/compressed': 'sensor_msgs/msg/CompressedImage',
+                      '/ardrone/front/camera_info': 'sensor_msgs/msg/CameraInfo',
+                      '/tf_static': 'tf2_msgs/msg/TFMessage',
+                      '/ardrone/navdata': samples.NAVDATA_TYPE}
+    geo = geometry_from_recording(BAGS / samples.FORWARD_BAG)
+    assert geo.shape == samples.FORWARD_SHAPE
+    assert geo.pitch_deg == pytest.approx(samples.FORWARD_PITCH_DEG, abs=1e-6)
+    assert geo.hfov_deg == pytest.approx(samples.FORWARD_HFOV_DEG, abs=1e-6)
+    with open_recording(BAGS / samples.FORWARD_BAG) as rec:
+        n = sum(1 for _ in rec.images())
+    assert n == samples.FORWARD_DURATION_S * samples.FPS + 1
+
+
+def test_forward_flight_is_parameterised_and_mostly_flies_forward():
+    fast = samples.forward_flight(60.0, seed=2, speed_m_s=3.0)
+    t = np.arange(0.0, 60.0, 0.5)
+    vx, vy, _ = fast.body_velocity(t)
+    speed = np.hypot(vx, vy)
+    assert np.median(speed) == pytest.approx(3.0, rel=0.05)
+    assert np.mean(vx > 0.5 * speed) > 0.5            # forward legs dominate
+    other = samples.forward_flight(60.0, seed=3)
+    assert not np.allclose(other.pose(t)[0], samples.forward_flight(60.0, seed=2).pose(t)[0])
+    with pytest.raises(ValueError, match='cruise_ms'):
+        samples.forward_flight(10.0, speed_m_s=0.0)
+
+
+def test_forward_bag_with_the_object_records_its_ground_truth(tmp_path, env):
+    bag = samples.write_forward_bag(tmp_path / 'f.bag', 8.0, seed=4, object=True, ground=env)
+    with AnyReader([bag]) as reader:
+        conn = [c for c in reader.connections if c.topic == '/sim/object']
+        visible = [reader.deserialize(raw, c.msgtype).point.z
+                   for c, _, raw in reader.messages(connections=conn)]
+    with open_recording(bag) as rec:
+        frames = [g for _, g in rec.images()]
+    assert len(visible) == len(frames) == 33
+    assert 0 < sum(visible) < len(visible)             # on 3 s, off 3 s
+    # The object is the brightest thing in the frames it is in.
+    assert max(f.max() for f, v in zip(frames, visible) if v) > 0.97
 
 
 def test_ardrone_sample_has_the_driver_topics_and_embeds_the_navdata_definition():
@@ -104,6 +149,9 @@ def test_generator_is_deterministic(tmp_path, env):
     c = samples.write_mcap_bag(tmp_path / 'c' / 'bag', 5.0, env=env)
     d = samples.write_mcap_bag(tmp_path / 'd' / 'bag', 5.0, env=env)
     assert (c / 'bag.mcap').read_bytes() == (d / 'bag.mcap').read_bytes()  # the name is inside
+    e = samples.write_forward_bag(tmp_path / 'e.bag', 3.0, ground=env)
+    f = samples.write_forward_bag(tmp_path / 'f.bag', 3.0, ground=env)
+    assert e.read_bytes() == f.read_bytes()
 
 
 def _contents(path):
@@ -125,7 +173,8 @@ def test_regenerating_reproduces_the_shipped_samples(tmp_path):
     # level, so bytes cannot match across machines: compare what a user reads instead.
     paths = samples.write_samples(tmp_path)
     for new, shipped in ((paths['ardrone'], BAGS / samples.ARDRONE_BAG),
-                         (paths['mcap'], BAGS / samples.MCAP_BAG)):
+                         (paths['mcap'], BAGS / samples.MCAP_BAG),
+                         (paths['forward'], BAGS / samples.FORWARD_BAG)):
         topics, stamps, frames, poses = _contents(new)
         topics0, stamps0, frames0, poses0 = _contents(shipped)
         assert topics == topics0 and stamps == stamps0
