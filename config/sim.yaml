@@ -12,6 +12,12 @@ sim:
     camera_width: 64
     # camera image height in pixels
     camera_height: 64
+    # down (looking straight down at the environment) or forward (a pitched pinhole over it as a textured ground, with a treeline and sky)
+    camera_mode: 'down'
+    # forward mode: downward pitch of the camera, degrees
+    forward_pitch_deg: 10.0
+    # forward mode: horizontal field of view, degrees
+    forward_hfov_deg: 80.0
     # frames per second of wall time
     camera_rate_hz: 10.0
     # flight seconds per wall second (stamps advance this much faster)

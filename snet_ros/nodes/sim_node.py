@@ -1,6 +1,15 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The ``sim`` node: a virtual down-looking camera flying over an environment image.
+"""The ``sim`` node: a virtual camera flying over an environment image, looking down or forward.
+
+``camera_mode: down`` (the default) looks straight down at the environment image
+(:mod:`snet_ros.sim.world`). ``camera_mode: forward`` renders the same flight as a drone's
+forward camera sees it (:mod:`snet_ros.sim.forward_camera`): a pinhole ``forward_hfov_deg``
+across, pitched ``forward_pitch_deg`` down, over the environment image as a tiled ground
+texture, with a treeline and a cloudy sky at infinity. The flight's ENU pose in metres drives
+it, so ``metres_per_pixel`` and the altitudes set the scale: for an AR.Drone-like view use e.g.
+``metres_per_pixel: 0.1``, ``altitude_ref: 3.0``, ``z_min: 2.4``, ``z_max: 3.6``,
+``max_dz: 0.125``, ``max_step_px: 10.0`` (1 m per move), ``env_size: 1024``.
 
 Publishes (all names remappable)
 
@@ -11,6 +20,10 @@ Publishes (all names remappable)
 - ``odom`` (``nav_msgs/Odometry``, reliable, depth 50): REP 103 pose of ``child_frame_id`` in
   ``frame_id`` (metres, yaw in the quaternion), same stamp as the image it goes with, published
   just before it.
+- ``camera/camera_info`` (``sensor_msgs/CameraInfo``, reliable, depth 10), forward mode only:
+  the pinhole's ``K`` and ``P`` with each frame (same stamp); the pitch is the
+  ``forward_pitch_deg`` parameter. With the odometry that is what the geometric oracle
+  (:meth:`snet_ros.sim.forward_camera.ForwardGeometry.oracle_warp`) needs.
 - ``sim/object`` (``geometry_msgs/PointStamped``, reliable, depth 50): ground truth of the
   external object per frame: ``point.z`` is 1 when it is visible in that frame, else 0;
   ``point.x, point.y`` its top-left corner in camera pixels. A debug topic for tests and the
@@ -41,18 +54,20 @@ import numpy as np
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, qos_profile_sensor_data
 from rclpy.time import Time
-from sensor_msgs.msg import CompressedImage, Image
+from sensor_msgs.msg import CameraInfo, CompressedImage, Image
 from std_msgs.msg import String
 
 from ..io.images import image_fields
 from ..sim import ENVIRONMENT_NAMES, get_environment
+from ..sim.forward_camera import ForwardCamera, render_flight_frame
 from ..sim.world import FLIGHTS, CameraFlight
-from ._params import Param, declare, non_negative, one_of, positive
+from ._params import Param, declare, in_range, non_negative, one_of, positive
 from ._spin import spin_node
 
 __all__ = ['SimNode', 'PARAMS', 'main']
 
 ENCODINGS = ('mono8', 'rgb8', 'bgr8', 'mono16', '32FC1')
+CAMERA_MODES = ('down', 'forward')
 
 
 def _environment(value):
@@ -68,6 +83,13 @@ PARAMS = (
     Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
     Param('camera_width', 64, 'camera image width in pixels', positive),
     Param('camera_height', 64, 'camera image height in pixels', positive),
+    Param('camera_mode', 'down', 'down (looking straight down at the environment) or forward '
+          '(a pitched pinhole over it as a textured ground, with a treeline and sky)',
+          one_of(*CAMERA_MODES)),
+    Param('forward_pitch_deg', 10.0, 'forward mode: downward pitch of the camera, degrees',
+          in_range(-80.0, 80.0)),
+    Param('forward_hfov_deg', 80.0, 'forward mode: horizontal field of view, degrees',
+          in_range(1.0, 170.0)),
     Param('camera_rate_hz', 10.0, 'frames per second of wall time', positive),
     Param('time_scale', 1.0, 'flight seconds per wall second (stamps advance this much faster)',
           positive),
@@ -115,6 +137,14 @@ class SimNode(Node):
             p['object_enabled'], p['object_start_s'], p['object_on_s'], p['object_off_s'],
             p['object_size_px'], p['object_speed_px_s'], p['object_value'],
             random_state=p['seed'])
+        self.camera = self.info_pub = None
+        if p['camera_mode'] == 'forward':
+            self.camera = ForwardCamera(
+                self.flight.env, self.flight.camera_shape, p['forward_hfov_deg'],
+                p['forward_pitch_deg'], metres_per_pixel=p['metres_per_pixel'],
+                random_state=p['seed'])
+            self.info_pub = self.create_publisher(CameraInfo, 'camera/camera_info',
+                                                  QoSProfile(depth=10))
         self.image_pub = self.create_publisher(Image, 'camera/image_raw',
                                                qos_profile_sensor_data)
         self.compressed_pub = None
@@ -132,7 +162,7 @@ class SimNode(Node):
         self.period_ns = int(round(1e9 * p['time_scale'] / p['camera_rate_hz']))
         self.timer = self.create_timer(1.0 / p['camera_rate_hz'], self.on_timer)
         self.get_logger().info(
-            f"sim: {p['flight']} flight over {p['environment']!r}, camera "
+            f"sim: {p['flight']} flight over {p['environment']!r}, {p['camera_mode']} camera "
             f"{p['camera_width']}x{p['camera_height']} {p['encoding']} at "
             f"{p['camera_rate_hz']} Hz, time scale {p['time_scale']}")
 
@@ -144,7 +174,11 @@ class SimNode(Node):
         stamp_ns = self.start_ns + k * self.period_ns
         if k == 0 or self.get_parameter('environment').value != self.environment:
             self._switch_environment(k, stamp_ns)
-        img, st = self.flight.frame(k * self.period_ns * 1e-9)
+        t_s = k * self.period_ns * 1e-9
+        if self.camera is None:
+            img, st = self.flight.frame(t_s)
+        else:
+            img, st = render_flight_frame(self.camera, self.flight, t_s)
         stamp = Time(nanoseconds=stamp_ns).to_msg()
 
         odom = Odometry()
@@ -170,6 +204,8 @@ class SimNode(Node):
         msg.header.stamp = stamp
         msg.header.frame_id = p['camera_frame_id']
         self.image_pub.publish(msg)
+        if self.info_pub is not None:
+            self.info_pub.publish(self._camera_info(msg.header))
         if self.compressed_pub is not None:
             import cv2
             ok, png = cv2.imencode('.png', np.rint(np.clip(img, 0, 1) * 255).astype(np.uint8))
@@ -177,6 +213,16 @@ class SimNode(Node):
                 cmsg = CompressedImage(format='mono8; png compressed', data=png.tobytes())
                 cmsg.header = msg.header
                 self.compressed_pub.publish(cmsg)
+
+    def _camera_info(self, header):
+        cam = self.camera
+        info = CameraInfo(height=cam.shape[0], width=cam.shape[1], distortion_model='plumb_bob')
+        info.header = header
+        info.d = [0.0] * 5
+        info.k = [float(v) for v in cam.K.reshape(-1)]
+        info.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        info.p = [float(v) for v in np.hstack([cam.K, np.zeros((3, 1))]).reshape(-1)]
+        return info
 
     def _switch_environment(self, k, stamp_ns):
         name = self.get_parameter('environment').value
@@ -189,6 +235,8 @@ class SimNode(Node):
                                         throttle_duration_sec=5.0)
                 return
             self.flight.env = env
+            if self.camera is not None:
+                self.camera.set_ground(env)
             self.n_switches += 1
             self.get_logger().info(f'environment {self.environment!r} -> {name!r} at frame {k}')
             self.environment = name

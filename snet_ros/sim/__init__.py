@@ -3,6 +3,7 @@
 """Simulated environments, the ActXY/ActRZ protocols and an oracle predictor (paper IV-A)."""
 
 from .environments import ENVIRONMENT_NAMES, get_environment, load_environment, make_environment
+from .forward_camera import ForwardCamera, ForwardGeometry
 from .oracle import OracleWarpPredictor
 from .protocols import (
                         ACT_RZ,

@@ -59,7 +59,8 @@ import numpy as np
 from ..core.validation import check_random_state
 from .environments import get_environment
 
-__all__ = ['FAR_FIELD_EL_DEG', 'ForwardCamera', 'ForwardGeometry', 'make_panorama']
+__all__ = ['FAR_FIELD_EL_DEG', 'ForwardCamera', 'ForwardGeometry', 'make_panorama',
+           'render_flight_frame']
 
 #: Elevation (degrees) below which a ray sees the ground; at and above, the far field.
 FAR_FIELD_EL_DEG = -1.0
@@ -460,3 +461,30 @@ def _area_down(img, o):
         return img
     h, w = img.shape
     return img.reshape(h // o, o, w // o, o).mean(axis=(1, 3))
+
+
+def render_flight_frame(camera, flight, t_s):
+    """Render a :class:`~snet_ros.sim.world.CameraFlight` from the front instead of from above.
+
+    The flight supplies the pose (its ENU pose in metres, so its ``metres_per_pixel`` and
+    altitudes set the scale) and the external object's schedule (in the camera's pixels).
+
+    Parameters
+    ----------
+    camera : ForwardCamera
+        Its ``shape`` should be the flight's ``camera_shape`` (the object moves over that).
+    flight : CameraFlight
+    t_s : float
+        Flight time in seconds.
+
+    Returns
+    -------
+    image : ndarray of float64 of shape ``camera.shape``
+    state : FlightState
+    """
+    from .world import draw_square
+    st = flight.state(t_s)
+    img = camera.render(st.enu)
+    if st.object_visible:
+        draw_square(img, st.object_xy, flight.object_size_px, flight.object_value)
+    return img, st

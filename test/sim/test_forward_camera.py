@@ -148,3 +148,18 @@ def test_bad_parameters_are_refused_by_name(kwargs, match):
 def test_render_refuses_a_camera_on_or_under_the_ground(textured_camera):
     with pytest.raises(ValueError, match='altitude'):
         textured_camera.render((0.0, 0.0, 0.0, 0.0))
+
+
+def test_a_flight_rendered_from_the_front_carries_the_external_object():
+    from snet_ros.sim.forward_camera import render_flight_frame
+    from snet_ros.sim.world import CameraFlight
+    flight = CameraFlight('texture', 64, (24, 40), metres_per_pixel=0.1, altitude_ref=3.0,
+                          z_min=2.4, z_max=3.6, object_enabled=True, object_size_px=6,
+                          object_value=1.0, random_state=0)
+    camera = ForwardCamera(flight.env, (24, 40), random_state=0)
+    img, st = render_flight_frame(camera, flight, 1.0)
+    assert st.object_visible
+    x0, y0 = (int(round(v)) for v in st.object_xy)
+    assert np.all(img[y0:y0 + 6, x0:x0 + 6] == 1.0)
+    hidden, st = render_flight_frame(camera, flight, 4.0)   # off from 3 s to 6 s
+    assert not st.object_visible and np.array_equal(hidden, camera.render(st.enu))
