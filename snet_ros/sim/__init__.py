@@ -16,6 +16,7 @@ from .protocols import (
 )
 from .retina import sample_retina
 
-__all__ = ['ACT_RZ', 'ACT_XY', 'ENVIRONMENT_NAMES', 'PROTOCOL_NAMES', 'OracleWarpPredictor',
-           'Protocol', 'get_environment', 'get_protocol', 'load_environment', 'make_environment',
-           'make_splits', 'make_triplets', 'sample_retina']
+__all__ = ['ACT_RZ', 'ACT_XY', 'ENVIRONMENT_NAMES', 'PROTOCOL_NAMES', 'ForwardCamera',
+           'ForwardGeometry', 'OracleWarpPredictor', 'Protocol', 'get_environment',
+           'get_protocol', 'load_environment', 'make_environment', 'make_splits',
+           'make_triplets', 'sample_retina']
