@@ -122,3 +122,153 @@ def oracle_rmse(path, dt_s=0.5, retina_shape=(15, 15)):
         k = j
     return {'oracle': float(np.sqrt(np.mean(err_o))), 'identity': float(np.sqrt(np.mean(err_i))),
             'n_pairs': len(err_o)}
+
+
+REGIONS = ('sky', 'vegetation', 'ground')
+#: Elevation (degrees) above which a retina row counts as sky, not treeline: the sim's
+#: treeline silhouette spans 3-14 degrees (:func:`snet_ros.sim.forward_camera.make_panorama`).
+TREELINE_TOP_DEG = 10.0
+
+
+def retina_regions(geometry, retina_shape=(15, 15), treeline_top_deg=TREELINE_TOP_DEG):
+    """Label each retina pixel sky (0), vegetation (1) or ground (2) by its row's elevation.
+
+    A retina row's elevation is that of the camera ray through the centre of the frame rows it
+    averages (area reduction of ``geometry.shape`` to ``retina_shape``): ground below
+    :data:`~snet_ros.sim.forward_camera.FAR_FIELD_EL_DEG`, vegetation up to
+    ``treeline_top_deg``, sky above.
+
+    Returns
+    -------
+    labels : ndarray of int64 of shape retina_shape
+    elevation_deg : ndarray of shape (retina_shape[0],)
+    """
+    from snet_ros.sim.forward_camera import FAR_FIELD_EL_DEG
+    rows, cols = (int(v) for v in retina_shape)
+    h = geometry.shape[0]
+    v = (np.arange(rows) + 0.5) * h / rows - 0.5          # frame row of each retina row centre
+    angle_below_axis = np.degrees(np.arctan((v - geometry.cy) / geometry.fy))
+    el = -geometry.pitch_deg - angle_below_axis
+    label = np.where(el < FAR_FIELD_EL_DEG, 2, np.where(el < treeline_top_deg, 1, 0))
+    return np.repeat(label[:, None], cols, axis=1).astype(np.int64), el
+
+
+def rf_layout_stats(S, retina_shape, regions, pixel_aspect=1.0):
+    """Shape and size of each RF of ``S`` and their summary by image region.
+
+    Each retina pixel belongs to its strongest RF (:func:`snet_ros.viz.maps.rf_argmax_labels`,
+    the partition the RF maps show). For an RF with pixel set ``A``: ``area = |A|``; its spread
+    ``sx, sy`` is the standard deviation of its pixels' columns and rows, each pixel counted as
+    a unit square (``var + 1/12``), and its aspect ratio ``sx / sy`` (> 1: wider than high);
+    ``aspect_view = aspect * pixel_aspect`` is the same in view angle when a retina pixel spans
+    ``pixel_aspect`` times more angle across than down. Its region is the region most of its
+    pixels are in.
+
+    Parameters
+    ----------
+    S : ndarray of shape (n_sensors, Ns)
+    retina_shape : tuple of int
+    regions : ndarray of int of shape retina_shape
+        Region label of each pixel, indices into :data:`REGIONS`.
+    pixel_aspect : float, default=1.0
+
+    Returns
+    -------
+    stats : dict
+        ``rfs``: per non-empty RF ``area``, ``sx``, ``sy``, ``aspect``, ``aspect_view``,
+        ``region``; ``median_aspect``, ``median_aspect_view``, ``share_wider`` (share of RFs
+        with ``aspect > 1``), ``share_wider_view``; ``regions``: per region name
+        ``n_pixels``, ``n_rfs`` (RFs assigned to it), ``rfs_per_100px``, ``covering_area``
+        (mean over the region's pixels of the area of the RF each belongs to: the typical RF
+        size there) and ``mean_rf_area`` (mean area of the RFs assigned to it, NaN if none).
+    """
+    from snet_ros.viz.maps import rf_argmax_labels
+    shape = tuple(int(v) for v in retina_shape)
+    regions = np.asarray(regions)
+    if regions.shape != shape:
+        msg = f'rf_layout_stats (regions): expected shape {shape}, got {regions.shape}'
+        raise ValueError(msg)
+    labels = rf_argmax_labels(S, shape)
+    rows, cols = np.indices(shape)
+    area_of = np.zeros(shape)
+    rfs = []
+    for k in np.unique(labels[labels >= 0]):
+        mask = labels == k
+        area = int(mask.sum())
+        sx = math.sqrt(cols[mask].var() + 1 / 12)
+        sy = math.sqrt(rows[mask].var() + 1 / 12)
+        region = int(np.bincount(regions[mask], minlength=len(REGIONS)).argmax())
+        area_of[mask] = area
+        rfs.append({'id': int(k), 'area': area, 'sx': sx, 'sy': sy, 'aspect': sx / sy,
+                    'aspect_view': sx / sy * pixel_aspect, 'region': REGIONS[region]})
+    out = {'rfs': rfs,
+           'median_aspect': float(np.median([r['aspect'] for r in rfs])),
+           'median_aspect_view': float(np.median([r['aspect_view'] for r in rfs])),
+           'share_wider': float(np.mean([r['aspect'] > 1 for r in rfs])),
+           'share_wider_view': float(np.mean([r['aspect_view'] > 1 for r in rfs])),
+           'regions': {}}
+    for i, name in enumerate(REGIONS):
+        in_region = (regions == i) & (labels >= 0)
+        assigned = [r['area'] for r in rfs if r['region'] == name]
+        n_px = int((regions == i).sum())
+        out['regions'][name] = {
+            'n_pixels': n_px, 'n_rfs': len(assigned),
+            'rfs_per_100px': 100.0 * len(assigned) / n_px if n_px else math.nan,
+            'covering_area': float(area_of[in_region].mean()) if in_region.any() else math.nan,
+            'mean_rf_area': float(np.mean(assigned)) if assigned else math.nan}
+    return out
+
+
+def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation',
+              n_motors=9, dt_s=0.5, treeline_top_deg=TREELINE_TOP_DEG):
+    """Fit SNet on a forward recording as replay does and measure its RF layout (IV-G).
+
+    Per seed: the triplets at the paper's defaults (:func:`snet_ros.experiments.drone.
+    load_triplets`), replay's time-block split (:func:`snet_ros.core.splits.split_blocks`),
+    an :class:`~snet_ros.core.model.SNet` per size fitted on the training blocks with the
+    validation blocks for early stopping (``init``: SNet's default ``'correlation'`` start as
+    replay uses, or the paper's ``'partition'``), then :func:`rf_layout_stats` with the
+    regions of :func:`retina_regions` from the bag's camera geometry.
+
+    Returns
+    -------
+    result : dict
+        ``settings`` and, per size, ``runs`` (the stats of each seed, without the per-RF list)
+        and means over seeds of ``median_aspect``, ``median_aspect_view``, ``share_wider`` and,
+        per region, ``covering_area``, ``rfs_per_100px``, ``mean_rf_area`` (NaN-skipping).
+    """
+    from snet_ros.core.model import SNet
+    from snet_ros.core.splits import split_blocks
+
+    from .drone import load_triplets
+    geo = geometry_from_recording(recording)
+    trip, info = load_triplets(recording, dt_s=dt_s)
+    shape = tuple(int(v) for v in trip.retina_shape)
+    regions, el = retina_regions(geo, shape, treeline_top_deg)
+    pixel_aspect = (geo.shape[1] / shape[1]) / (geo.shape[0] / shape[0])
+    result = {'settings': {'recording': str(recording), 'n_triplets': len(trip),
+                           'n_actions': int(trip.n_actions), 'seeds': list(seeds),
+                           'init': init, 'n_motors': int(n_motors), 'pixel_aspect': pixel_aspect,
+                           'row_elevation_deg': [float(v) for v in el], **info},
+              'sizes': {}}
+    for ns in sizes:
+        runs = []
+        for seed in seeds:
+            split = split_blocks(len(trip), random_state=int(seed))
+            train, val = trip.subset(split.train), trip.subset(split.val)
+            model = SNet(int(ns), int(n_motors), n_actions=int(trip.n_actions),
+                         retina_shape=shape, init=init, random_state=int(seed))
+            model.fit(*train.as_fit_args(), validation=val.as_fit_args() if len(val) else None)
+            stats = rf_layout_stats(model.S_, shape, regions, pixel_aspect)
+            stats['test_rmse'] = float(model.rmse(*trip.subset(split.test).as_fit_args()))
+            runs.append(stats)
+        summary = {key: float(np.mean([r[key] for r in runs]))
+                   for key in ('median_aspect', 'median_aspect_view', 'share_wider',
+                               'share_wider_view', 'test_rmse')}
+        summary['regions'] = {
+            name: {key: float(np.nanmean([r['regions'][name][key] for r in runs]))
+                   for key in ('covering_area', 'rfs_per_100px', 'mean_rf_area')}
+            for name in REGIONS}
+        result['sizes'][int(ns)] = {'runs': [{k: v for k, v in r.items() if k != 'rfs'}
+                                             for r in runs], **summary}
+    return result
