@@ -182,7 +182,7 @@ def down_object_flight(duration_s=360.0, object_start_s=240.0, seed=0, fps=2.0, 
 
 def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motors=9, seed=0,
                     dt_s=0.5, retina_shape=(15, 15), alpha=0.05, threshold=3.0,
-                    val_fraction=0.15, max_iter=500, geometry=None):
+                    val_fraction=0.15, max_iter=500, geometry=None, make_model=None):
     """ROC AUC of the learner's exafference score and of frame differencing (module doc).
 
     As on the robot, the model learns from the flight before anything else moves: triplets
@@ -209,6 +209,11 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
     geometry : ForwardGeometry, optional
         Also score the geometric oracle's residual (``auc_oracle``): the detector a forward
         model as good as the scene's geometry would give.
+    make_model : callable, optional
+        ``make_model(n_actions, retina_shape)`` returns the unfitted estimator to score with
+        (``fit(I0, I1, actions, validation=...)``, ``predict``, ``rmse``), e.g. a forward
+        model the learner may publish from; default the learner's
+        ``SNet(n_sensors, n_motors, ...)``.
 
     Returns
     -------
@@ -245,9 +250,12 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
         raise ValueError(msg)
     n_val = max(1, int(round(val_fraction * pre.size)))
     train, val = trip.subset(pre[:-n_val - 1]), trip.subset(pre[-n_val:])
-    model = SNet(int(n_sensors), int(n_motors), n_actions=int(trip.n_actions),
-                 retina_shape=tuple(trip.retina_shape), max_iter=int(max_iter),
-                 random_state=seed)
+    if make_model is None:
+        model = SNet(int(n_sensors), int(n_motors), n_actions=int(trip.n_actions),
+                     retina_shape=tuple(trip.retina_shape), max_iter=int(max_iter),
+                     random_state=seed)
+    else:
+        model = make_model(int(trip.n_actions), tuple(trip.retina_shape))
     model.fit(*train.as_fit_args(), validation=val.as_fit_args())
     level0 = float(model.rmse(*val.as_fit_args()))
     seen = np.isin(trip.actions[post], np.unique(train.actions))
@@ -279,3 +287,45 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
         rmse_clean['oracle'] = float(np.sqrt(np.mean(oracle[clean] ** 2)))
     out['rmse_clean'] = rmse_clean
     return out
+
+
+def main(args=None):
+    """Print the AUCs over seeds: ``python -m snet_ros.experiments.exafference [--mode ...]``."""
+    import argparse
+    import json
+    parser = argparse.ArgumentParser(prog='python -m snet_ros.experiments.exafference',
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument('--mode', choices=('forward', 'down'), default='forward')
+    parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2, 3, 4])
+    parser.add_argument('--seconds', type=float, default=360.0)
+    parser.add_argument('--object-start', type=float, default=240.0)
+    parser.add_argument('--sensors', type=int, default=9)
+    parser.add_argument('--json', action='store_true', help='print one JSON line per seed')
+    opts = parser.parse_args(args)
+    make = forward_object_flight if opts.mode == 'forward' else down_object_flight
+    rows = []
+    for seed in opts.seeds:
+        frames, poses, visible, geo = make(opts.seconds, opts.object_start, seed=seed)
+        res = exafference_auc(frames, poses, visible, opts.object_start, seed=seed,
+                              n_sensors=opts.sensors, geometry=geo)
+        rows.append(res)
+        if opts.json:
+            print(json.dumps({'mode': opts.mode, 'seed': seed, **res}))
+        else:
+            oracle = f" oracle {res['auc_oracle']:.3f}" if 'auc_oracle' in res else ''
+            print(f"{opts.mode} seed {seed}: AUC learned {res['auc_learned']:.3f}, frame "
+                  f"difference {res['auc_frame_difference']:.3f}, residual RMSE "
+                  f"{res['auc_residual_rmse']:.3f}{oracle}; {res['n_scored']} scored "
+                  f"({res['n_exafferent']} with the object), {res['n_unseen_actions']} unseen "
+                  f"actions; clean-frame RMSE " + ', '.join(
+                      f'{k} {v:.4f}' for k, v in res['rmse_clean'].items()))
+    for key in ('auc_learned', 'auc_frame_difference', 'auc_residual_rmse', 'auc_oracle'):
+        vals = [r[key] for r in rows if key in r]
+        if vals:
+            print(f'{key}: mean {np.mean(vals):.3f}, min {np.min(vals):.3f}, '
+                  f'max {np.max(vals):.3f} over {len(vals)} seeds')
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -272,3 +272,35 @@ def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation
         result['sizes'][int(ns)] = {'runs': [{k: v for k, v in r.items() if k != 'rfs'}
                                              for r in runs], **summary}
     return result
+
+
+def main(args=None):
+    """Print the oracle and RF layout of a bag: ``python -m snet_ros.experiments.forward``."""
+    import argparse
+    default = Path(__file__).resolve().parents[2] / 'bags' / 'ardrone_forward.bag'
+    parser = argparse.ArgumentParser(prog='python -m snet_ros.experiments.forward',
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument('recording', nargs='?', type=Path, default=default)
+    parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2, 3, 4])
+    parser.add_argument('--init', choices=('correlation', 'partition'), default='correlation')
+    opts = parser.parse_args(args)
+    res = oracle_rmse(opts.recording)
+    print(f"{opts.recording.name}: {res['n_pairs']} pairs, RMSE oracle {res['oracle']:.4f}, "
+          f"identity {res['identity']:.4f} ({res['oracle'] / res['identity']:.2f}x)")
+    lay = rf_layout(opts.recording, seeds=tuple(opts.seeds), init=opts.init)
+    el = ', '.join(f'{v:.1f}' for v in lay['settings']['row_elevation_deg'])
+    print(f"retina row elevations (deg): {el}; pixel aspect "
+          f"{lay['settings']['pixel_aspect']:.2f}; init {opts.init}, seeds {opts.seeds}")
+    for ns, e in lay['sizes'].items():
+        print(f"SNet {ns}: test RMSE {e['test_rmse']:.4f}; median aspect {e['median_aspect']:.2f}"
+              f" (view {e['median_aspect_view']:.2f}); wider than high {e['share_wider']:.0%}"
+              f" (view {e['share_wider_view']:.0%})")
+        for name, r in e['regions'].items():
+            print(f"  {name:10s} covering RF area {r['covering_area']:5.1f} px, "
+                  f"{r['rfs_per_100px']:4.1f} RFs per 100 px, mean RF area "
+                  f"{r['mean_rf_area']:5.1f} px")
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

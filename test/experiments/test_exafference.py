@@ -75,3 +75,18 @@ def test_the_learned_score_beats_frame_differencing_on_a_forward_flight(forward_
     res = ex.exafference_auc(frames, poses, visible, 160.0, seed=0)
     assert res['auc_learned'] >= 0.95
     assert res['auc_learned'] > res['auc_frame_difference']
+
+
+def test_a_model_that_predicts_no_change_scores_like_frame_differencing():
+    from snet_ros.core.baselines import IdentityPredictor
+    frames, poses, visible, _ = ex.down_object_flight(120.0, 80.0, seed=1)
+    res = ex.exafference_auc(frames, poses, visible, 80.0, seed=1, alpha=0.0,
+                             make_model=lambda n, shape: IdentityPredictor(n_actions=n))
+    # With a fixed level the score is rmse(i1 - i0) / L: the same ranking.
+    assert res['auc_learned'] == pytest.approx(res['auc_frame_difference'])
+
+
+def test_exafference_auc_refuses_an_object_before_its_start():
+    frames, poses, visible, _ = ex.down_object_flight(40.0, 10.0, seed=0)
+    with pytest.raises(ValueError, match='before object_start_s'):
+        ex.exafference_auc(frames, poses, visible, 30.0)
