@@ -220,7 +220,7 @@ def rf_layout_stats(S, retina_shape, regions, pixel_aspect=1.0):
 
 
 def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation',
-              n_motors=9, dt_s=0.5, treeline_top_deg=TREELINE_TOP_DEG):
+              n_motors=9, dt_s=0.5, treeline_top_deg=TREELINE_TOP_DEG, regions=True):
     """Fit SNet on a forward recording as replay does and measure its RF layout (IV-G).
 
     Per seed: the triplets at the paper's defaults (:func:`snet_ros.experiments.drone.
@@ -228,7 +228,9 @@ def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation
     an :class:`~snet_ros.core.model.SNet` per size fitted on the training blocks with the
     validation blocks for early stopping (``init``: SNet's default ``'correlation'`` start as
     replay uses, or the paper's ``'partition'``), then :func:`rf_layout_stats` with the
-    regions of :func:`retina_regions` from the bag's camera geometry.
+    regions of :func:`retina_regions` from the bag's camera geometry. With ``regions=False``
+    (a recording without camera geometry, e.g. a down-looking one, as a control for the
+    aspect ratios) every pixel is in one region and only the RF shapes are summarised.
 
     Returns
     -------
@@ -241,11 +243,18 @@ def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation
     from snet_ros.core.splits import split_blocks
 
     from .drone import load_triplets
-    geo = geometry_from_recording(recording)
     trip, info = load_triplets(recording, dt_s=dt_s)
     shape = tuple(int(v) for v in trip.retina_shape)
-    regions, el = retina_regions(geo, shape, treeline_top_deg)
-    pixel_aspect = (geo.shape[1] / shape[1]) / (geo.shape[0] / shape[0])
+    if regions:
+        geo = geometry_from_recording(recording)
+        labels, el = retina_regions(geo, shape, treeline_top_deg)
+        frame_shape = geo.shape
+    else:
+        from snet_ros.io.recordings import open_recording
+        with open_recording(recording) as rec:
+            frame_shape = next(iter(rec.images()))[1].shape
+        labels, el = np.zeros(shape, dtype=np.int64), np.full(shape[0], np.nan)
+    pixel_aspect = (frame_shape[1] / shape[1]) / (frame_shape[0] / shape[0])
     result = {'settings': {'recording': str(recording), 'n_triplets': len(trip),
                            'n_actions': int(trip.n_actions), 'seeds': list(seeds),
                            'init': init, 'n_motors': int(n_motors), 'pixel_aspect': pixel_aspect,
@@ -259,7 +268,7 @@ def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation
             model = SNet(int(ns), int(n_motors), n_actions=int(trip.n_actions),
                          retina_shape=shape, init=init, random_state=int(seed))
             model.fit(*train.as_fit_args(), validation=val.as_fit_args() if len(val) else None)
-            stats = rf_layout_stats(model.S_, shape, regions, pixel_aspect)
+            stats = rf_layout_stats(model.S_, shape, labels, pixel_aspect)
             stats['test_rmse'] = float(model.rmse(*trip.subset(split.test).as_fit_args()))
             runs.append(stats)
         summary = {key: float(np.mean([r[key] for r in runs]))
@@ -268,7 +277,7 @@ def rf_layout(recording, sizes=(9, 16), seeds=(0, 1, 2, 3, 4), init='correlation
         summary['regions'] = {
             name: {key: float(np.nanmean([r['regions'][name][key] for r in runs]))
                    for key in ('covering_area', 'rfs_per_100px', 'mean_rf_area')}
-            for name in REGIONS}
+            for name in REGIONS} if regions else {}
         result['sizes'][int(ns)] = {'runs': [{k: v for k, v in r.items() if k != 'rfs'}
                                              for r in runs], **summary}
     return result
@@ -283,11 +292,16 @@ def main(args=None):
     parser.add_argument('recording', nargs='?', type=Path, default=default)
     parser.add_argument('--seeds', type=int, nargs='+', default=[0, 1, 2, 3, 4])
     parser.add_argument('--init', choices=('correlation', 'partition'), default='correlation')
+    parser.add_argument('--no-regions', action='store_true',
+                        help='RF shapes only (a recording without camera geometry)')
     opts = parser.parse_args(args)
-    res = oracle_rmse(opts.recording)
-    print(f"{opts.recording.name}: {res['n_pairs']} pairs, RMSE oracle {res['oracle']:.4f}, "
-          f"identity {res['identity']:.4f} ({res['oracle'] / res['identity']:.2f}x)")
-    lay = rf_layout(opts.recording, seeds=tuple(opts.seeds), init=opts.init)
+    if not opts.no_regions:
+        res = oracle_rmse(opts.recording)
+        print(f"{opts.recording.name}: {res['n_pairs']} pairs, RMSE oracle "
+              f"{res['oracle']:.4f}, identity {res['identity']:.4f} "
+              f"({res['oracle'] / res['identity']:.2f}x)")
+    lay = rf_layout(opts.recording, seeds=tuple(opts.seeds), init=opts.init,
+                    regions=not opts.no_regions)
     el = ', '.join(f'{v:.1f}' for v in lay['settings']['row_elevation_deg'])
     print(f"retina row elevations (deg): {el}; pixel aspect "
           f"{lay['settings']['pixel_aspect']:.2f}; init {opts.init}, seeds {opts.seeds}")
