@@ -302,9 +302,11 @@ def main(args=None):
               f"({res['oracle'] / res['identity']:.2f}x)")
     lay = rf_layout(opts.recording, seeds=tuple(opts.seeds), init=opts.init,
                     regions=not opts.no_regions)
-    el = ', '.join(f'{v:.1f}' for v in lay['settings']['row_elevation_deg'])
-    print(f"retina row elevations (deg): {el}; pixel aspect "
-          f"{lay['settings']['pixel_aspect']:.2f}; init {opts.init}, seeds {opts.seeds}")
+    if not opts.no_regions:
+        el = ', '.join(f'{v:.1f}' for v in lay['settings']['row_elevation_deg'])
+        print(f'retina row elevations (deg): {el}')
+    print(f"pixel aspect {lay['settings']['pixel_aspect']:.2f}; init {opts.init}, "
+          f'seeds {opts.seeds}')
     for ns, e in lay['sizes'].items():
         print(f"SNet {ns}: test RMSE {e['test_rmse']:.4f}; median aspect {e['median_aspect']:.2f}"
               f" (view {e['median_aspect_view']:.2f}); wider than high {e['share_wider']:.0%}"
