@@ -27,8 +27,10 @@ ROS_PACKAGES=(
     ros-jazzy-geometry-msgs
     ros-jazzy-std-msgs
     ros-jazzy-std-srvs
+    ros-jazzy-diagnostic-msgs
     colcon-common-extensions
     pytest
+    ruff
 )
 
 log() { echo "[setup] $*"; }

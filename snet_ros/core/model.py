@@ -2,11 +2,17 @@
 # SPDX-License-Identifier: Apache-2.0
 """The Sensorimotor Network (SNet) estimator, with a scikit-learn-like API."""
 
+from __future__ import annotations
+
+from collections.abc import Callable
 import logging
 import math
+import os
+from typing import Any, Self
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _solver
 from .base import PredictorMixin, json_params
@@ -22,10 +28,8 @@ _KIND = 'snet_ros.SNet'
 _S_STEPS = {'fast': 40, 'alternating': 10, 'plain': 1}
 # Above this many parameters the joint solver restarts L-BFGS-B less often (s_steps 100) and
 # keeps less curvature memory (maxcor 10): each restart costs scipy O(n_params) of Python bound
-# handling (0.7 s at 59k parameters, 5.2 s at 662k) and each step O(maxcor n_params). On 32x32 /
-# 36 RFs / 16 MFs (59k), 100 steps reached 1% of the plateau in 61 s against 78 s for 40 (79 s
-# for 200), and maxcor 10 then in 51 s. At 15x15 / 9 / 9 (3.5k) 40 steps were faster (3.1 s
-# against 3.9 s) and maxcor 30 needed a few percent fewer evaluations than 10.
+# handling and each step O(maxcor n_params), which small problems do not notice next to the
+# image products but large ones do (measured by ``bench/bench_scaling.py --plateau``).
 _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
 _MAXCOR = 30
@@ -39,9 +43,9 @@ class SNet(PredictorMixin):
     """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
 
     Predicts the image after a move as ``i1' = S^T (sum_j M[q, j] P_j) S i0`` (paper eq. 2-3) and
-    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with Algorithm 1:
-    sequential projected gradient on P, M and S, the Frobenius norms of S and M held fixed.
-    See :mod:`snet_ros.core._solver` for the step rules.
+    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with the
+    paper's Algorithm 1: sequential projected gradient on P, M and S, the Frobenius norms of S
+    and M held fixed. See :mod:`snet_ros.core._solver` for the step rules.
 
     Parameters
     ----------
@@ -69,11 +73,12 @@ class SNet(PredictorMixin):
     s_steps : int, optional
         Per iteration: bound-constrained L-BFGS iterations on S, M and P jointly with
         ``solver='fast'`` (default 40, or 100 from 20 000 parameters up; between iterations S
-        and M are renormalised and L-BFGS restarts, and 10 restarts too often: 2x slower on
-        ExpXY, while each restart costs scipy time in proportion to the parameters; from 20 000
-        parameters up the joint L-BFGS-B also keeps 10 curvature pairs instead of 30), on S
-        alone with ``'alternating'`` (default 10), and line-searched projected gradient steps
-        on S with ``'plain'`` (always 1).
+        and M are renormalised and L-BFGS restarts, losing its curvature memory, so too few
+        steps restart too often, while each restart costs scipy time in proportion to the
+        parameters; from 20 000 parameters up the joint L-BFGS-B also keeps 10 curvature pairs
+        instead of 30; ``bench/bench_solver.py`` and ``bench/bench_scaling.py --plateau``
+        measure the choice), on S alone with ``'alternating'`` (default 10), and line-searched
+        projected gradient steps on S with ``'plain'`` (always 1).
     s_norm, m_norm : float, optional
         Fixed Frobenius norms of S and M; ``sqrt(n_sensors)`` and ``sqrt(n_actions)`` if None, so
         that an average receptive field and an average action's activation have unit norm.
@@ -83,31 +88,27 @@ class SNet(PredictorMixin):
         ``'correlation'`` partitions the pixels by k-means on their correlation over the
         training images instead (neighbouring pixels co-vary; no layout is assumed), the MFs
         as ``'partition'``; ``'uniform'`` draws every entry at random. The correlation start
-        skips the escape from the patch-mean solution that the random start pays for, which
-        grows with the retina (``bench/bench_scaling.py --target 32|64``, gravel): at 32x32 /
-        36 RFs it came within 1% of its converged validation RMSE (0.1119) in 19 s, where the
-        random start took 96 s to come within 1% of its 600 s value (0.1121); at 64x64 / 100
-        RFs it came within 1% of an 1800 s run's 0.1182 in 180 s (0.1191), lower than the
-        random start reached in 640 s (0.1195). From 7x7
-        to 15x15 (``bench/bench_init.py``, 36 fits) the two starts mostly end within 0.2%: the
-        correlation start was lower in 14 and higher in 11, by at most 5.3% (9x9 dstripes
-        ExpRZ), and 0.62 to 0.78 times as high in three dstripes ExpXY fits.
+        skips the escape from the patch-mean solution that the random start pays for: a random
+        field averages pixels from all over the image, so all codes start nearly equal, and
+        that escape grows with the retina (``bench/bench_scaling.py --target 32|64`` measures
+        it; ``bench/bench_init.py`` compares the two starts' end points from 7x7 to 15x15).
     init_noise : float, default=0.01
     solver : {'fast', 'alternating', 'plain'}, default='fast'
         ``'alternating'`` is Algorithm 1 block by block: P, then M, then S, each solved further
         per iteration (accelerated projected gradient with exact Lipschitz steps on P and M,
         L-BFGS-B on S). ``'fast'`` keeps Algorithm 1's projection and norm constraints but
-        takes the three blocks together in one block-scaled L-BFGS-B per iteration, which needs
-        about half the image products to reach the same plateau (bench/bench_solver.py).
+        takes the three blocks together in one block-scaled L-BFGS-B per iteration, which
+        follows the valleys that couple the blocks instead of zig-zagging across them, so it
+        needs fewer image products to the same plateau (``bench/bench_solver.py``).
         ``'plain'`` is Algorithm 1 with one plain projected gradient step per block and
         iteration (the reference the benchmark compares against).
     alternating_start : int, optional
         With ``solver='fast'``, the first iterations run the alternating blocks: from the random
         start the joint steps can commit to a poor local minimum on structured scenes (vertical
-        stripes, ExpXY: test RMSE 0.071 against 0.048), while the blocks let the fields form
-        first. None (default): 10 after a random start (``'partition'``, ``'uniform'``), 0 after
-        ``'correlation'``, whose fields have formed already (with 10 there, dstripes ExpXY
-        ended at 0.049 against 0.033).
+        stripes, ExpXY), while the blocks let the fields form first. None (default): 10 after a
+        random start (``'partition'``, ``'uniform'``), 0 after ``'correlation'``, whose fields
+        have formed already, so that blocks there only delay the joint steps and can lose the
+        start's structure (``bench/bench_init.py`` fits both starts with these defaults).
     warm_start : bool, default=False
         If True and the model is already fitted, ``fit`` starts from the current ``S_``, ``M_``
         and ``P_`` instead of a random start (scikit-learn's meaning); they must fit the data's
@@ -135,10 +136,15 @@ class SNet(PredictorMixin):
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
     """
 
-    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
-                 s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
-                 alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):
+    def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
+                 retina_shape: tuple[int, int] | None = None, max_iter: int = 500,
+                 patience: int = 10, tol: float = 1e-4, p_steps: int = 30, m_steps: int = 30,
+                 s_steps: int | None = None, s_norm: float | None = None,
+                 m_norm: float | None = None, init: str = 'correlation',
+                 init_noise: float = 0.01, solver: str = 'fast',
+                 alternating_start: int | None = None, warm_start: bool = False,
+                 random_state: int | np.random.Generator | None = 0,
+                 time_budget_s: float | None = None) -> None:
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -166,8 +172,8 @@ class SNet(PredictorMixin):
                     'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
                     'time_budget_s')
 
-    def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+    def get_params(self) -> dict[str, Any]:
+        """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):
@@ -226,7 +232,9 @@ class SNet(PredictorMixin):
 
     # -- fitting ----------------------------------------------------------------------------------
 
-    def fit(self, I0, I1, actions, validation=None, callback=None):
+    def fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+            validation: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None,
+            callback: Callable[[dict[str, Any]], object] | None = None) -> Self:
         """Fit S, M and P to the triplets ``(I0, I1, actions)``.
 
         Parameters
@@ -264,7 +272,7 @@ class SNet(PredictorMixin):
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
         settings = self._settings(n_actions, I0.shape[1])
-        # float32 training images: half the memory, ~2x faster products (see _solver)
+        # float32 training images: half the memory and bandwidth of the products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         if warm:
             expected = {'S_': (self.n_sensors, I0.shape[1]), 'M_': (n_actions, self.n_motors),
@@ -302,13 +310,13 @@ class SNet(PredictorMixin):
         actions = check_actions(actions, 'actions', caller, I0.shape[0], self.n_actions_)
         return I0, actions
 
-    def predictors(self, actions=None):
+    def predictors(self, actions: ArrayLike | None = None) -> np.ndarray:
         """``P^q = sum_j M[q, j] P_j`` for the given action ids (all if None), (n, ns, ns)."""
         check_is_fitted(self, 'S_', 'SNet.predictors')
         M = self.M_ if actions is None else self.M_[np.asarray(actions, dtype=np.int64)]
         return _solver.action_predictors(M, self.P_)
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Predicted images after the moves.
 
         Parameters
@@ -329,14 +337,14 @@ class SNet(PredictorMixin):
         pred[order] = pred_sorted
         return pred
 
-    def encode(self, I0):
+    def encode(self, I0: ArrayLike) -> np.ndarray:
         """Sensor codes ``o = S i``, shape (n, n_sensors)."""
         check_is_fitted(self, 'S_', 'SNet.encode')
         return check_images(I0, 'I0', 'SNet.encode', self.n_pixels_) @ self.S_.T
 
     # -- inspection -------------------------------------------------------------------------------
 
-    def parameter_counts(self, threshold=1e-3):
+    def parameter_counts(self, threshold: float = 1e-3) -> dict[str, int]:
         """Parameter counts of Tables I/II: ``{'all', 'nonzero', 'ge_1e-3'}``.
 
         ``ge_1e-3`` counts entries with ``abs(value) >= threshold``. Note that S, M and P are
@@ -349,7 +357,7 @@ class SNet(PredictorMixin):
                 'ge_1e-3': int(np.count_nonzero(np.abs(values) >= threshold))}
 
     @property
-    def retina_shape_(self):
+    def retina_shape_(self) -> tuple[int, int]:
         """``(height, width)`` of the retina."""
         check_is_fitted(self, 'S_', 'SNet.retina_shape_')
         if self.retina_shape is not None:
@@ -363,7 +371,8 @@ class SNet(PredictorMixin):
 
     # -- persistence ------------------------------------------------------------------------------
 
-    def save(self, path, extra_arrays=None, extra=None):
+    def save(self, path: str | os.PathLike, extra_arrays: dict[str, np.ndarray] | None = None,
+             extra: dict[str, Any] | None = None) -> None:
         """Write the fitted model to ``path`` (npz, atomic, no pickle).
 
         ``extra_arrays`` (dict of ndarray, stored under ``extra/<name>``) and ``extra`` (JSON
@@ -381,7 +390,8 @@ class SNet(PredictorMixin):
                         extra=meta)
 
     @classmethod
-    def load(cls, path, with_extras=False):
+    def load(cls, path: str | os.PathLike, with_extras: bool = False
+             ) -> Self | tuple[Self, dict[str, np.ndarray], dict[str, Any]]:
         """Read a model written by :meth:`save`.
 
         Returns the model, or ``(model, extra_arrays, extra)`` if ``with_extras``.

@@ -48,11 +48,16 @@ change. Every growth is logged and listed in ``grown_actions_``; ``new_actions='
 instead.
 """
 
+from __future__ import annotations
+
 import logging
 import math
+import os
 import time
+from typing import TYPE_CHECKING, Any, Self
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _solver
 from .base import PredictorMixin, json_params
@@ -65,6 +70,9 @@ from .validation import (
     check_random_state,
     check_triplets,
 )
+
+if TYPE_CHECKING:
+    from .model import SNet
 
 __all__ = ['OnlineSNet']
 
@@ -104,9 +112,9 @@ class OnlineSNet(PredictorMixin):
     forgetting : float, default=0.9995
         ``lambda`` in (0, 1]: a triplet ``k`` triplets old has weight ``lambda^k``
         (``1 / (1 - lambda)`` triplets of effective memory; 1 is a sliding window). The default
-        keeps ~2000 triplets (~25 per action): after a switch from 'texture' to 'dstripes' it
-        came within 10% of an offline model in ~3000 triplets, where 0.999 (1000 triplets)
-        dropped faster at first but levelled off ~30% above it (too few triplets per action).
+        keeps 2000 triplets of memory, about 25 per action of the 81 ActXY actions: a shorter
+        memory adapts sooner but holds too few triplets per action to fit P and M well
+        (``python -m snet_ros.experiments.adaptation`` measures the recovery).
     buffer_size : int, default=3000
         ``N_b``, the most triplets kept; older ones are dropped.
     p_steps, m_steps : int, default=5
@@ -114,9 +122,9 @@ class OnlineSNet(PredictorMixin):
     s_every : int, default=50
         Triplets between S steps.
     s_steps : int, default=10
-        L-BFGS-B iterations per S step. Fewer, longer S steps learn faster for the same work:
-        L-BFGS-B restarts its curvature memory at every call (after a switch from 'texture' to
-        'dstripes', 50 x 10 reached a test RMSE of 0.045 in 2750 triplets, 20 x 4 only 0.07).
+        L-BFGS-B iterations per S step. Fewer, longer S steps learn faster for the same work,
+        because L-BFGS-B restarts its curvature memory at every call (the adaptation
+        experiment, ``python -m snet_ros.experiments.adaptation``, measures the recovery).
     warmup : int, default=200
         No parameter is updated until the buffer holds this many triplets (a few triplets would
         pull P and M of a batch-fitted model onto them).
@@ -164,10 +172,13 @@ class OnlineSNet(PredictorMixin):
                     's_norm', 'm_norm', 'init', 'init_noise', 'new_actions', 's_block',
                     'random_state')
 
-    def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 forgetting=0.9995, buffer_size=3000, p_steps=5, m_steps=5, s_every=50,
-                 s_steps=10, warmup=200, s_norm=None, m_norm=None, init='partition',
-                 init_noise=0.01, new_actions='grow', s_block='S', random_state=0):
+    def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
+                 retina_shape: tuple[int, int] | None = None, forgetting: float = 0.9995,
+                 buffer_size: int = 3000, p_steps: int = 5, m_steps: int = 5,
+                 s_every: int = 50, s_steps: int = 10, warmup: int = 200,
+                 s_norm: float | None = None, m_norm: float | None = None,
+                 init: str = 'partition', init_noise: float = 0.01, new_actions: str = 'grow',
+                 s_block: str = 'S', random_state: int | np.random.Generator | None = 0) -> None:
         self.n_sensors = n_sensors
         self.n_motors = n_motors
         self.n_actions = n_actions
@@ -189,8 +200,8 @@ class OnlineSNet(PredictorMixin):
 
     # -- configuration ----------------------------------------------------------------------------
 
-    def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
+    def get_params(self) -> dict[str, Any]:
+        """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         params = json_params(self, self._PARAM_NAMES)
         for name in ('n_sensors', 'n_motors', 'buffer_size', 'p_steps', 'm_steps', 's_every',
                      's_steps', 'warmup'):
@@ -236,7 +247,7 @@ class OnlineSNet(PredictorMixin):
 
     def _allocate(self, n_pixels, n_actions, S, M, P):
         """Set the parameters and empty statistics and buffer."""
-        # the S step's L-BFGS-B lives in scipy.optimize, whose first import takes ~1-2 s: pay it
+        # the S step's L-BFGS-B lives in scipy.optimize, whose first import is slow: pay it
         # here, when the model is made, not inside the first S step of a live stream
         import scipy.optimize  # noqa: F401
         ns, nb = self.n_sensors, int(self.buffer_size)
@@ -271,8 +282,10 @@ class OnlineSNet(PredictorMixin):
         self._allocate(n_pixels, n_actions, state.S, state.M, state.P)
 
     @classmethod
-    def from_batch(cls, model, I0=None, I1=None, actions=None, **params):
-        """An online model that starts from a fitted :class:`SNet` (or OnlineSNet) ``model``.
+    def from_batch(cls, model: SNet | OnlineSNet, I0: ArrayLike | None = None,
+                   I1: ArrayLike | None = None, actions: ArrayLike | None = None,
+                   **params: Any) -> Self:
+        """Start an online model from a fitted :class:`SNet` (or OnlineSNet) ``model``.
 
         Parameters
         ----------
@@ -313,7 +326,8 @@ class OnlineSNet(PredictorMixin):
 
     # -- the stream -------------------------------------------------------------------------------
 
-    def partial_fit(self, I0, I1, actions, motion=None):
+    def partial_fit(self, I0: ArrayLike, I1: ArrayLike, actions: ArrayLike,
+                    motion: ArrayLike | None = None) -> Self:
         """Update the model from one triplet or a mini-batch of consecutive triplets.
 
         A mini-batch of ``n`` enters the buffer and the statistics exactly as ``n`` single calls
@@ -429,10 +443,11 @@ class OnlineSNet(PredictorMixin):
         self._preq_weight = lam ** n * self._preq_weight + float(decay.sum())
 
     @property
-    def prequential_rmse_(self):
-        """RMSE of each triplet's prediction made before learning from it, forgotten like the
-        loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise signals a change
-        of environment; no test set is needed.
+    def prequential_rmse_(self) -> float:
+        """RMSE of each triplet's prediction made before learning from it.
+
+        Forgotten like the loss: ``sqrt(sum_i lambda^(t-i) mse_i / sum_i lambda^(t-i))``. A rise
+        signals a change of environment; no test set is needed.
         """
         check_is_fitted(self, 'S_', 'OnlineSNet.prequential_rmse_')
         if self._preq_weight == 0:
@@ -491,7 +506,7 @@ class OnlineSNet(PredictorMixin):
         self._yy += float(np.dot(w, np.einsum('ij,ij->i', Y, Y)))
 
     def _update_P_M(self):
-        """A few FISTA steps on P, then on M, of the forgotten loss (from the statistics)."""
+        """Take a few FISTA steps on P, then on M, of the forgotten loss (from the statistics)."""
         G = self.S_ @ self.S_.T
         A, B = self.code_xx_, self.code_xy_
         P = self.P_
@@ -502,8 +517,8 @@ class OnlineSNet(PredictorMixin):
         self.M_ = _solver.solve_M(self.M_, self.P_, G, A, B, int(self.m_steps))
         _solver.gauge_M(self.M_, self.P_, self._m_norm())
 
-    def buffer_data(self):
-        """The buffer in stream order: ``(I0, I1, actions, weights)``.
+    def buffer_data(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Return the buffer in stream order: ``(I0, I1, actions, weights)``.
 
         ``weights[i] = forgetting^(n_seen_ - 1 - index_i)``, 1 for the newest triplet.
         """
@@ -514,15 +529,16 @@ class OnlineSNet(PredictorMixin):
         return (self._buf_x[slots], self._buf_y[slots], self._buf_a[slots],
                 self._weights(self._buf_t[slots]))
 
-    def refine(self, n_rounds=1):
+    def refine(self, n_rounds: int = 1) -> Self:
         """Spend idle time on the buffer: ``n_rounds`` joint L-BFGS-B rounds, no new data.
 
-        Between triplets (500 ms apart at 2 Hz, against a few ms per :meth:`partial_fit`) the
-        learner can keep descending the forgotten loss of the triplets it already holds: each
-        round is ``s_steps`` iterations of the batch solver's joint step on S, M and P over the
-        weighted buffer. With ``forgetting=1`` and a buffer holding a whole training set this is
-        the batch objective; rounds then descend to a local minimum of it, which need not be the
-        batch solver's (the adaptation experiment's honesty check measures the gap).
+        Between triplets (500 ms apart at 2 Hz, far longer than a :meth:`partial_fit` call;
+        ``bench/bench_online.py`` times it) the learner can keep descending the forgotten loss of
+        the triplets it already holds: each round is ``s_steps`` iterations of the batch solver's
+        joint step on S, M and P over the weighted buffer. With ``forgetting=1`` and a buffer
+        holding a whole training set this is the batch objective; rounds then descend to a local
+        minimum of it, which need not be the batch solver's (the adaptation experiment's honesty
+        check measures the gap).
 
         Returns
         -------
@@ -567,7 +583,7 @@ class OnlineSNet(PredictorMixin):
 
     # -- prediction -------------------------------------------------------------------------------
 
-    def predict(self, I0, actions):
+    def predict(self, I0: ArrayLike, actions: ArrayLike) -> np.ndarray:
         """Predicted images after the moves.
 
         Parameters
@@ -589,17 +605,17 @@ class OnlineSNet(PredictorMixin):
         return np.einsum('nrt,nt->nr', Pa[actions], codes) @ self.S_
 
     @property
-    def n_buffered_(self):
+    def n_buffered_(self) -> int:
         """Triplets in the replay buffer now (at most ``buffer_size``)."""
         return self._buf_len
 
     @property
-    def ready_(self):
+    def ready_(self) -> bool:
         """True once updates have started: the buffer reached ``warmup`` or S has been stepped."""
         return self._buf_len >= self.warmup or self.n_s_steps_ > 0
 
-    def to_snet(self):
-        """A fitted :class:`SNet` holding a copy of the current S, M and P."""
+    def to_snet(self) -> SNet:
+        """Return a fitted :class:`SNet` holding a copy of the current S, M and P."""
         from .model import SNet
         check_is_fitted(self, 'S_', 'OnlineSNet.to_snet')
         model = SNet(self.n_sensors, self.n_motors, n_actions=self.n_actions_,
@@ -612,7 +628,7 @@ class OnlineSNet(PredictorMixin):
         model.history_ = [dict(h) for h in self.history_]
         return model
 
-    def memory_bytes(self):
+    def memory_bytes(self) -> int:
         """Bytes held by the buffer, statistics and parameters (bounded, see module docstring)."""
         check_is_fitted(self, 'S_', 'OnlineSNet.memory_bytes')
         arrays = (self._buf_x, self._buf_y, self._buf_a, self._buf_t, self.code_xx_,
@@ -623,7 +639,7 @@ class OnlineSNet(PredictorMixin):
 
     # -- persistence ------------------------------------------------------------------------------
 
-    def save(self, path):
+    def save(self, path: str | os.PathLike) -> None:
         """Write the model, its statistics and its buffer to ``path`` (npz, atomic, no pickle).
 
         Loading it and going on with :meth:`partial_fit` gives the same results as never
@@ -649,7 +665,7 @@ class OnlineSNet(PredictorMixin):
                         extra=meta)
 
     @classmethod
-    def load(cls, path):
+    def load(cls, path: str | os.PathLike) -> Self:
         """Read a model written by :meth:`save`.
 
         Raises

@@ -206,7 +206,7 @@ class Flight:
 
 
 def flight_plan(seed=PLAN_SEED, cruise_ms=CRUISE_MS, side_p=None):
-    """The leg plan of the module doc (deterministic: ``default_rng(seed)``).
+    """Return the leg plan of the module doc (deterministic: ``default_rng(seed)``).
 
     Parameters
     ----------
@@ -268,12 +268,12 @@ def flight_plan(seed=PLAN_SEED, cruise_ms=CRUISE_MS, side_p=None):
 
 
 def simulate_flight(duration_s):
-    """The :class:`Flight` of the module doc lasting ``duration_s`` seconds."""
+    """Return the :class:`Flight` of the module doc lasting ``duration_s`` seconds."""
     return Flight(duration_s)
 
 
 def make_terrain(size=ENV_SIZE, random_state=0):
-    """The ground under the flight: large soft patches over the simulator's ``texture``.
+    """Return the ground under the flight: large soft patches over the simulator's ``texture``.
 
     ``normalise(TERRAIN_WEIGHT * L + (1 - TERRAIN_WEIGHT) * T)`` where ``T`` is
     ``make_environment('texture', size, random_state)`` standardised and ``L`` is standardised
@@ -338,7 +338,7 @@ def _ns(t_s):
 
 
 def navdata_typestore():
-    """The ROS 1 Noetic typestore with ``ardrone_autonomy/msg/Navdata`` registered."""
+    """Return the ROS 1 Noetic typestore with ``ardrone_autonomy/msg/Navdata`` registered."""
     ts = get_typestore(Stores.ROS1_NOETIC)
     ts.register(get_types_from_msg(NAVDATA_MSG, NAVDATA_TYPE))
     return ts

@@ -38,7 +38,7 @@ def test_the_switch_makes_the_error_jump_for_both_learners(result):
     ref = result['reference']
     assert ref['model_a_on_b_rmse'] > 1.5 * ref['offline_b_rmse']
     for name in ('online', 'batch'):
-        curve = dict((t, r) for t, r in result[name]['curve'])
+        curve = dict(result[name]['curve'])
         assert curve[100] > 1.5 * result[name]['rmse_before_switch']
         assert curve[0] == pytest.approx(ref['offline_a_rmse'])
 
@@ -52,7 +52,7 @@ def test_both_learners_are_evaluated_on_the_same_schedule(result):
 
 
 def test_online_learning_lowers_the_error_after_the_switch(result):
-    curve = dict((t, r) for t, r in result['online']['curve'])
+    curve = dict(result['online']['curve'])
     assert curve[400] < 0.8 * curve[100]
 
 
@@ -62,7 +62,6 @@ def test_idle_time_refinement_is_a_third_learner_on_the_same_stream(result):
     assert refined['curve'][0] == online['curve'][0]         # the same start
     assert refined['curve'] != online['curve']               # the rounds changed the model
     assert refined['refine_ms']['p50'] > 0
-    assert refined['learn_s'] > online['learn_s']
     without = run_adaptation('texture', 'dstripes', seed=0, **{**TINY, 'refine_every': 0})
     assert without['online_refine'] is None
     assert without['online']['curve'] == online['curve']

@@ -72,9 +72,17 @@ class NodeProcesses:
             self.stop(name)
 
 
+@pytest.fixture(autouse=True)
+def ros_home(tmp_path, monkeypatch):
+    """Point ``ROS_HOME`` (node files, ROS logs) into the test's folder, never ``~/.ros``."""
+    path = tmp_path / 'ros_home'
+    monkeypatch.setenv('ROS_HOME', str(path))
+    return path
+
+
 @pytest.fixture
 def node_procs(tmp_path, ros_domain_id):
-    """A :class:`NodeProcesses` in the test's own ROS domain."""
+    """Return a :class:`NodeProcesses` in the test's own ROS domain."""
     procs = NodeProcesses(tmp_path)
     try:
         yield procs
@@ -143,7 +151,7 @@ class Listener:
 
 @pytest.fixture
 def listener(ros_domain_id):
-    """A :class:`Listener` in the test's own ROS domain."""
+    """Return a :class:`Listener` in the test's own ROS domain."""
     lis = Listener()
     try:
         yield lis
@@ -152,7 +160,7 @@ def listener(ros_domain_id):
 
 
 def last_json(messages):
-    """The JSON dict of the last ``std_msgs/String`` in ``messages`` (or {})."""
+    """Return the JSON dict of the last ``std_msgs/String`` in ``messages`` (or {})."""
     import json
 
     return json.loads(messages[-1].data) if messages else {}
