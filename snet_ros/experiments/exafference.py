@@ -9,11 +9,10 @@ on the training blocks of a time-block split (they include object frames, as a l
 robot would see them), and every test triplet whose action the model has seen is scored two
 ways:
 
-* the learner's score: ``s = rmse(i1 - i1') / L`` with ``i1'`` the SNet prediction and ``L``
-  the running self-caused level: it starts at the validation RMSE, and each frame with
-  ``s < threshold`` updates ``L <- (1 - alpha) L + alpha rmse`` (the learner node's formula;
-  the branch that moves it to ``snet_ros.core.exafference`` was not on main when this was
-  written, so :func:`learner_scores` computes it here in a few lines);
+* the learner's score (:class:`snet_ros.core.ExafferenceScorer`, the learner node's):
+  ``s = rmse(i1 - i1') / L`` with ``i1'`` the SNet prediction and ``L`` the running
+  self-caused level: it starts at the validation RMSE, and each frame with ``s < threshold``
+  updates ``L <- (1 - alpha) L + alpha rmse``;
 * frame differencing, which needs no learning: ``rmse(i1 - i0)``.
 
 The ROC AUC of each (:func:`roc_auc`) says how well it ranks exafferent triplets above the
@@ -72,13 +71,13 @@ def roc_auc(scores, labels):
     return float((ranks[y].sum() - n_pos * (n_pos + 1) / 2.0) / (n_pos * n_neg))
 
 
-def learner_scores(rmses, level0, alpha=0.05, threshold=3.0):
-    """Score a sequence of residual RMSEs as the learner does (module doc).
+def learner_scores(residuals, level0, alpha=0.05, threshold=3.0):
+    """Score residuals in time order as the learner does (``core.ExafferenceScorer``).
 
     Parameters
     ----------
-    rmses : array-like of shape (n,)
-        Residual RMSE of each frame, in time order.
+    residuals : array-like of shape (n, Ns)
+        ``i1 - i1'`` of each frame, in time order.
     level0 : float
         Starting level ``L`` (the validation RMSE); ``<= 0`` starts at the first frame's RMSE.
     alpha, threshold : float, default=0.05, 3.0
@@ -88,14 +87,9 @@ def learner_scores(rmses, level0, alpha=0.05, threshold=3.0):
     -------
     scores : ndarray of shape (n,)
     """
-    out = np.empty(len(rmses))
-    level = float(level0)
-    for k, err in enumerate(np.asarray(rmses, dtype=np.float64)):
-        level = level if level > 0 else (err or 1.0)
-        out[k] = err / level
-        if out[k] < threshold:
-            level = (1 - alpha) * level + alpha * err
-    return out
+    from snet_ros.core.exafference import ExafferenceScorer
+    scorer = ExafferenceScorer(alpha, threshold, level=level0)
+    return np.array([scorer.score(r).score for r in np.asarray(residuals, dtype=np.float64)])
 
 
 def _poses(states_or_array, t_ns):
@@ -261,10 +255,12 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
     seen = np.isin(trip.actions[post], np.unique(train.actions))
     keep = post[seen]
     pred = model.predict(trip.I0[keep], trip.actions[keep])
-    res = np.sqrt(np.mean((trip.I1[keep] - pred) ** 2, axis=1))
+    residuals = trip.I1[keep] - pred
+    res = np.sqrt(np.mean(residuals ** 2, axis=1))
     diff = np.sqrt(np.mean((trip.I1[keep] - trip.I0[keep]) ** 2, axis=1))
     labels = exafferent[keep]
-    out = {'auc_learned': roc_auc(learner_scores(res, level0, alpha, threshold), labels),
+    learned = learner_scores(residuals, level0, alpha, threshold)
+    out = {'auc_learned': roc_auc(learned, labels),
            'auc_frame_difference': roc_auc(diff, labels),
            'auc_residual_rmse': roc_auc(res, labels), 'n_scored': int(keep.size),
            'n_exafferent': int(labels.sum()), 'n_unseen_actions': int((~seen).sum()),
@@ -276,14 +272,16 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
     if geometry is not None:
         pose = {p.t_ns: (p.x, p.y, p.z, p.yaw) for p in poses}
 
-        def oracle_rmse(k):
+        def oracle_residual(k):
             a, b = frames[i0[k]], frames[i1[k]]
             warped, _ = geometry.oracle_warp(a[1], pose[a[0]], pose[b[0]])
-            return math.sqrt(np.mean((to_retina(warped, retina_shape) - trip.I1[k]) ** 2))
+            return trip.I1[k] - to_retina(warped, retina_shape)
 
-        oracle = np.array([oracle_rmse(k) for k in keep])
-        level_o = float(np.sqrt(np.mean([oracle_rmse(k) ** 2 for k in pre[-n_val:]])))
-        out['auc_oracle'] = roc_auc(learner_scores(oracle, level_o, alpha, threshold), labels)
+        oracle_res = np.array([oracle_residual(k) for k in keep])
+        oracle = np.sqrt(np.mean(oracle_res ** 2, axis=1))
+        level_o = float(np.sqrt(np.mean([oracle_residual(k) ** 2 for k in pre[-n_val:]])))
+        out['auc_oracle'] = roc_auc(learner_scores(oracle_res, level_o, alpha, threshold),
+                                    labels)
         rmse_clean['oracle'] = float(np.sqrt(np.mean(oracle[clean] ** 2)))
     out['rmse_clean'] = rmse_clean
     return out

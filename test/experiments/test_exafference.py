@@ -37,10 +37,11 @@ def test_roc_auc_refuses_bad_input(scores, labels, match):
 
 
 def test_learner_scores_keep_outliers_out_of_the_level():
-    rmses = [1.0, 1.0, 10.0, 1.0]
-    scores = ex.learner_scores(rmses, level0=1.0, alpha=0.5, threshold=3.0)
+    # Constant residuals of value v have RMSE |v|.
+    residuals = np.array([1.0, -1.0, 10.0, 1.0])[:, None] * np.ones((1, 9))
+    scores = ex.learner_scores(residuals, level0=1.0, alpha=0.5, threshold=3.0)
     assert np.allclose(scores, [1.0, 1.0, 10.0, 1.0])    # the 10 did not raise the level
-    scores = ex.learner_scores([2.0, 2.0], level0=1.0, alpha=0.5, threshold=3.0)
+    scores = ex.learner_scores(np.full((2, 4), 2.0), level0=1.0, alpha=0.5, threshold=3.0)
     assert np.allclose(scores, [2.0, 2.0 / 1.5])
 
 
