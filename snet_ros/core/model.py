@@ -11,7 +11,7 @@ import numpy as np
 from . import _solver
 from .base import PredictorMixin, json_params
 from .errors import ConvergenceWarning, ModelFileError
-from .persistence import load_npz, save_npz_atomic
+from .persistence import check_history, load_npz, model_file_errors, save_npz_atomic
 from .validation import check_images, check_is_fitted, check_random_state, check_triplets
 
 __all__ = ['SNet']
@@ -393,12 +393,17 @@ class SNet(PredictorMixin):
             have the shapes its config implies.
         """
         arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
-        config, info = meta['config'], meta['extra']
+        with model_file_errors(path, 'SNet'):
+            return cls._from_arrays(path, arrays, meta['config'], meta['extra'], with_extras)
+
+    @classmethod
+    def _from_arrays(cls, path, arrays, config, info, with_extras):
         try:
             model = cls(**config)
+            model._check_params('SNet.load')
             n_pixels, n_actions = int(info['n_pixels']), int(info['n_actions'])
             S, M, P = arrays['S'], arrays['M'], arrays['P']
-        except (KeyError, TypeError) as err:
+        except (KeyError, TypeError, ValueError) as err:
             msg = f'{path}: incomplete SNet file ({err})'
             raise ModelFileError(msg) from err
         ns, nm = model.n_sensors, model.n_motors
@@ -416,9 +421,13 @@ class SNet(PredictorMixin):
         model.n_iter_ = int(info.get('n_iter', 0))
         model.best_iter_ = int(info.get('best_iter', 0))
         model.stopped_ = bool(info.get('stopped', True))
-        model.history_ = list(info.get('history', []))
+        model.history_ = check_history(path, info.get('history', []))
+        user = info.get('user', {})
+        if not isinstance(user, dict):
+            msg = f'{path}: user metadata is a {type(user).__name__}, expected an object'
+            raise ModelFileError(msg)
         if not with_extras:
             return model
         extras = {key[len('extra/'):]: value for key, value in arrays.items()
                   if key.startswith('extra/')}
-        return model, extras, info.get('user', {})
+        return model, extras, user

@@ -57,7 +57,7 @@ import numpy as np
 from . import _solver
 from .base import PredictorMixin, json_params
 from .errors import ModelFileError
-from .persistence import load_npz, save_npz_atomic
+from .persistence import check_history, load_npz, model_file_errors, save_npz_atomic
 from .validation import (
     check_actions,
     check_images,
@@ -658,7 +658,11 @@ class OnlineSNet(PredictorMixin):
             If the file is missing, corrupt, of another kind or version, or inconsistent.
         """
         arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
-        config, info = meta['config'], meta['extra']
+        with model_file_errors(path, 'OnlineSNet'):
+            return cls._from_arrays(path, arrays, meta['config'], meta['extra'])
+
+    @classmethod
+    def _from_arrays(cls, path, arrays, config, info):
         try:
             model = cls(**config)
             n_pixels, n_actions = int(info['n_pixels']), int(info['n_actions'])
@@ -708,5 +712,5 @@ class OnlineSNet(PredictorMixin):
             msg = f'{path}: incomplete OnlineSNet metadata ({err!r})'
             raise ModelFileError(msg) from err
         model.grown_actions_ = list(info.get('grown_actions', []))
-        model.history_ = list(info.get('history', []))
+        model.history_ = check_history(path, info.get('history', []))
         return model

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .persistence import load_npz, save_npz_atomic
+from .persistence import load_npz, model_file_errors, save_npz_atomic
 from .validation import check_triplets
 
 __all__ = ['Triplets']
@@ -91,5 +91,7 @@ class Triplets:
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
         cfg = meta['config']
-        return cls(arrays['I0'], arrays['I1'], arrays['actions'], tuple(cfg['retina_shape']),
-                   cfg['n_actions'], arrays.get('motion'), arrays.get('stamps_ns'))
+        with model_file_errors(path, 'Triplets'):
+            return cls(arrays['I0'], arrays['I1'], arrays['actions'],
+                       tuple(cfg['retina_shape']), cfg['n_actions'], arrays.get('motion'),
+                       arrays.get('stamps_ns'))

@@ -13,10 +13,14 @@ import array
 import cv2
 import numpy as np
 
+from .. import _imagefile
+from .._imagefile import ImageDecodeError, encoded_image_size
 from .errors import ImageFormatError
 
 __all__ = ['ENCODINGS', 'image_msg_to_gray', 'compressed_msg_to_gray', 'to_gray', 'to_retina',
-           'image_fields', 'WRITE_ENCODINGS']
+           'image_fields', 'WRITE_ENCODINGS', 'encoded_image_size',
+           'decode_image_bytes']
+
 
 # encoding -> (numpy base type, channels, channel order for colour or None)
 ENCODINGS = {
@@ -37,6 +41,18 @@ _TO_GRAY_CODE = {
 }
 
 _INTERPOLATIONS = {'area': cv2.INTER_AREA, 'bilinear': cv2.INTER_LINEAR}
+
+
+def decode_image_bytes(data, what):
+    """Decode with :func:`snet_ros._imagefile.decode_image_bytes`; raise ImageFormatError.
+
+    The pixel budget is checked from the header and corrupt data reported by the decoder is
+    an error.
+    """
+    try:
+        return _imagefile.decode_image_bytes(data, what)
+    except ImageDecodeError as err:
+        raise ImageFormatError(str(err)) from err
 
 
 def _as_bytes_array(data):
@@ -91,6 +107,10 @@ def image_msg_to_gray(msg):
     if height <= 0 or width <= 0:
         msg_ = f'image_msg_to_gray: {encoding} image has an empty size {width}x{height}'
         raise ImageFormatError(msg_)
+    try:
+        _imagefile.check_pixel_budget(width, height, f'image_msg_to_gray: {encoding} image')
+    except ImageDecodeError as err:
+        raise ImageFormatError(str(err)) from err
     if step < width * bpp:
         msg_ = (f'image_msg_to_gray: {encoding} image {width}x{height} has step {step} < '
                 f'width * {bpp} bytes per pixel = {width * bpp}')
@@ -136,18 +156,23 @@ def compressed_msg_to_gray(msg):
     Raises
     ------
     ImageFormatError
-        If OpenCV cannot decode the data; the message names the format and the byte count.
+        If OpenCV cannot decode the data, the decoder reports corrupt data, or the header
+        declares more than :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS`; the message names
+        the format and the byte count.
     """
     fmt = str(msg.format)
     if 'compresseddepth' in fmt.lower():
         msg_ = f'compressed_msg_to_gray: format {fmt!r} (compressedDepth) is not supported'
         raise ImageFormatError(msg_)
-    buf = _as_bytes_array(msg.data)
-    gray = None
-    if buf.size:
-        gray = cv2.imdecode(buf, cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH)
-    if gray is None:
-        msg_ = f'compressed_msg_to_gray: cannot decode {buf.size} bytes of format {fmt!r}'
+    try:
+        gray = _imagefile.decode_image_bytes(msg.data, 'compressed_msg_to_gray')
+    except ImageDecodeError as err:
+        size = _as_bytes_array(msg.data).size
+        msg_ = f'compressed_msg_to_gray: {size} bytes of format {fmt!r}: {err.reason}'
+        raise ImageFormatError(msg_) from err
+    if gray.dtype not in (np.uint8, np.uint16):
+        msg_ = (f'compressed_msg_to_gray: format {fmt!r} decodes to {gray.dtype}, expected '
+                '8 or 16 bit')
         raise ImageFormatError(msg_)
     scale = 1.0 / 65535.0 if gray.dtype == np.uint16 else 1.0 / 255.0
     return gray.astype(np.float32) * np.float32(scale)

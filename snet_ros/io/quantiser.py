@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 
 from snet_ros.core.errors import ConvergenceWarning, NotFittedError
-from snet_ros.core.persistence import load_npz, save_npz_atomic
+from snet_ros.core.persistence import load_npz, model_file_errors, save_npz_atomic
 from snet_ros.core.validation import check_random_state
 
 from .errors import UnknownActionError
@@ -305,8 +305,9 @@ class ActionCoder:
     def load(cls, path):
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_CODER_KIND, version=_VERSION)
-        coder = cls(**meta['config'])
-        coder._set_table(arrays['table'])
+        with model_file_errors(path, 'ActionCoder'):
+            coder = cls(**meta['config'])
+            coder._set_table(arrays['table'])
         return coder
 
 
@@ -447,7 +448,12 @@ class MotionQuantiser:
     def load(cls, path):
         """Read a file written by :meth:`save`."""
         arrays, meta = load_npz(path, kind=_QUANTISER_KIND, version=_VERSION)
-        quantiser = cls(**meta['config'])
+        with model_file_errors(path, 'MotionQuantiser'):
+            return cls._from_arrays(arrays, meta['config'])
+
+    @classmethod
+    def _from_arrays(cls, arrays, config):
+        quantiser = cls(**config)
         n_bins = arrays['n_bins']
         quantiser._set_bins([arrays['centres'][j, :n] for j, n in enumerate(n_bins)])
         quantiser.n_iter_ = arrays['n_iter']

@@ -189,16 +189,25 @@ def load_environment(path, min_size=_MIN_SIZE):
     Returns
     -------
     env : ndarray of float64 of shape (H, W)
-    """
-    import cv2
 
+    Raises
+    ------
+    ValueError
+        If the file is missing, does not decode (or the decoder reports corrupt data),
+        declares more than :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS` pixels, is smaller
+        than ``min_size``, or a float image holds NaN or inf.
+    """
     path = Path(path)
     if not path.is_file():
         msg = f'load_environment: no such image file: {str(path)!r}'
         raise ValueError(msg)
-    img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH)
-    if img is None:
-        msg = f'load_environment: OpenCV cannot read {str(path)!r} as an image'
+    from .._imagefile import decode_image_bytes
+    # an ImageDecodeError is a ValueError naming the file
+    img = decode_image_bytes(path.read_bytes(), f'load_environment: {str(path)!r}')
+    if img.dtype.kind == 'f' and not np.all(np.isfinite(img)):
+        bad = int(np.count_nonzero(~np.isfinite(img)))
+        msg = (f'load_environment: image {str(path)!r} holds {bad} NaN or inf pixel values; '
+               'an environment needs finite intensities')
         raise ValueError(msg)
     if min(img.shape[:2]) < min_size:
         msg = (f'load_environment: image {str(path)!r} is {img.shape[1]}x{img.shape[0]}, '

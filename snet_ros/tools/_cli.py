@@ -1,7 +1,10 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""What every command-line tool of snet_ros shares: reading its arguments."""
+"""What every command-line tool of snet_ros shares: arguments, progress and output checks."""
 
+import argparse
+import os
+from pathlib import Path
 import sys
 from typing import Optional, Sequence
 
@@ -30,3 +33,90 @@ def command_line_args(args: Optional[Sequence[str]] = None) -> list[str]:
         elif not skipping:
             out.append(arg)
     return out
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """argparse's parser whose usage errors are one line: ``prog: error: ... (see --help)``.
+
+    Exit code 2 as argparse's; the usage block it prints by default is 10 lines for
+    ``replay``, and the tools' rule is one line on error.
+    """
+
+    def error(self, message):
+        """Print one line and exit with code 2."""
+        text = ' '.join(str(message).split())
+        self.exit(2, f'{self.prog}: error: {text} (see {self.prog} --help)\n')
+
+
+class ProgressLog:
+    """Progress lines on stderr that never come before an error line.
+
+    On a terminal a single status line is rewritten in place and cleared by :meth:`fail`, so
+    an error leaves exactly its own line; on a pipe or file the lines are kept and written
+    by :meth:`done` when the run succeeds, and dropped by :meth:`fail`.
+    """
+
+    def __init__(self, quiet=False, stream=None):
+        self.stream = stream if stream is not None else sys.stderr
+        self.quiet = quiet
+        try:
+            self.tty = self.stream.isatty()
+        except (AttributeError, ValueError):
+            self.tty = False
+        self.lines = []
+        self._shown = False
+
+    def __call__(self, text):
+        """Show (terminal) or keep (pipe) one progress line."""
+        if self.quiet:
+            return
+        text = str(text)
+        if self.tty:
+            self.stream.write('\r\x1b[K' + text.splitlines()[-1] if text else '\r\x1b[K')
+            self.stream.flush()
+            self._shown = True
+        else:
+            self.lines.append(text)
+
+    def done(self):
+        """The run succeeded: keep the last status line, or write the kept lines."""
+        if self.tty and self._shown:
+            self.stream.write('\n')
+        for line in self.lines:
+            self.stream.write(line + '\n')
+        self.lines = []
+        self._shown = False
+        self.stream.flush()
+
+    def fail(self):
+        """The run failed: clear the status line, drop the kept lines."""
+        if self.tty and self._shown:
+            self.stream.write('\r\x1b[K')
+            self.stream.flush()
+        self.lines = []
+        self._shown = False
+
+
+def output_problem(path, kind='file'):
+    """Why ``path`` cannot be written as a new ``kind`` ('file' or 'folder'), else None.
+
+    Checked before a tool starts its work, so a bad output path costs nothing: the path must
+    not be a folder (for a file) or a file (for a folder), the nearest existing folder above
+    it must be a writable folder, and an existing file must be writable.
+    """
+    path = Path(os.path.abspath(path))
+    if path.exists():
+        if kind == 'file' and path.is_dir():
+            return f'{path} is a folder, expected a file name'
+        if kind == 'folder' and not path.is_dir():
+            return f'{path} exists and is not a folder'
+        if not os.access(path, os.W_OK):
+            return f'{path} is not writable'
+    parent = path.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        return f'{parent} is not a folder, so {path} cannot be created'
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f'{parent} is not writable, so {path} cannot be written'
+    return None

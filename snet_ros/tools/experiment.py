@@ -14,13 +14,24 @@ Subcommands::
 Tables go to stdout, progress (one line per run and model, with times) to stderr.
 """
 
-import argparse
 import json
-from pathlib import Path
+import os
 import sys
+import tempfile
 import time
 
+from ._cli import ArgumentParser, ProgressLog, output_problem
+
 __all__ = ['main', 'build_parser']
+
+# Option ranges: the upper limits keep a typo from running for days. The SNet sizes are
+# receptive field counts on the experiments' 15x15 retina.
+LIMITS = {'runs': (1, 1000), 'n_per_action': (1, 10000), 'sizes': (1, 225),
+          'seed': (0, 2**32 - 1)}
+
+
+class _BadOption(ValueError):
+    """An option out of its range (exit 2 before any work)."""
 
 
 def _stderr(msg):
@@ -39,7 +50,7 @@ def _add_common(p, runs_default_text='10 (2 with --quick)'):
 
 def build_parser():
     """The argparse parser of ``snet-experiment``."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog='snet-experiment', description='Run the experiments of the SNet paper (TCDS 2016).')
     sub = parser.add_subparsers(dest='command', required=True)
 
@@ -83,12 +94,40 @@ def build_parser():
     return parser
 
 
+def _check_args(args):
+    """Refuse out-of-range counts (0 used to fall back to the defaults silently)."""
+    for name, (lo, hi) in LIMITS.items():
+        values = getattr(args, name, None)
+        for value in values if isinstance(values, list) else [values]:
+            if value is not None and not lo <= value <= hi:
+                flag = '--' + name.replace('_', '-')
+                msg = f'{flag}: must be between {lo} and {hi}, got {value}'
+                raise _BadOption(msg)
+
+
+def _check_outputs(args):
+    """Refuse, before the work starts, output paths that cannot be written."""
+    if getattr(args, 'json', None):
+        problem = output_problem(args.json, 'file')
+        if problem is not None:
+            raise _BadOption(f'--json {args.json}: cannot be written: {problem}')
+    if args.command == 'report':
+        problem = output_problem(args.out, 'folder')
+        if problem is not None:
+            raise _BadOption(f'--out {args.out}: cannot be written: {problem}')
+
+
 def _write_json(path, result):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + '.tmp')
-    tmp.write_text(json.dumps(result, indent=1, allow_nan=True))
-    tmp.replace(path)
+    from snet_ros.core.persistence import write_bytes_atomic
+    write_bytes_atomic(path, json.dumps(result, indent=1, allow_nan=True).encode('utf-8'))
+
+
+def _keep_results(result, command):
+    """Write ``result`` to a new file in the temporary folder; return its path."""
+    fd, path = tempfile.mkstemp(prefix=f'snet-experiment-{command}-', suffix='.json')
+    with os.fdopen(fd, 'w', encoding='utf-8') as fh:
+        fh.write(json.dumps(result, indent=1, allow_nan=True))
+    return path
 
 
 def _print_tables(result):
@@ -176,20 +215,41 @@ def main(args=None):
     from ._cli import command_line_args
     argv = command_line_args(args)
     parsed = build_parser().parse_args(argv)
+    prog = f'snet-experiment {parsed.command}'
+    try:
+        _check_args(parsed)
+        _check_outputs(parsed)
+    except _BadOption as err:
+        _stderr(f'{prog}: error: {err}')
+        return 2
     from snet_ros.experiments._common import Progress
-    progress = Progress(_stderr)
+    log = ProgressLog()
+    progress = Progress(log)
     t0 = time.perf_counter()
     try:
         result = _COMMANDS[parsed.command](parsed, progress)
     except (ValueError, OSError) as err:
-        _stderr(f'snet-experiment {parsed.command}: error: {err}')
+        log.fail()
+        _stderr(f'{prog}: error: {" ".join(str(err).split())}')
         return 2
+    except BaseException:
+        log.fail()
+        raise
     if result is not None:
         result.setdefault('settings', {})['command'] = 'snet-experiment ' + ' '.join(argv)
         result['settings']['wall_s'] = time.perf_counter() - t0
         if getattr(parsed, 'json', None):
-            _write_json(parsed.json, result)
-            _stderr(f'wrote {parsed.json}')
+            try:
+                _write_json(parsed.json, result)
+            except OSError as err:
+                # the run is finished: never lose it to a path that broke meanwhile
+                log.fail()
+                kept = _keep_results(result, parsed.command)
+                _stderr(f'{prog}: error: cannot write --json {parsed.json} '
+                        f'({" ".join(str(err).split())}); results kept in {kept}')
+                return 2
+            progress(f'wrote {parsed.json}')
+    log.done()
     return 0
 
 

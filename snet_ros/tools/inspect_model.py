@@ -10,15 +10,22 @@ the model has 81 actions, in id order otherwise), and for a few actions the flow
 predictor matrix ``P^q``.
 """
 
-import argparse
 import html
 import json
+import os
 from pathlib import Path
+import shutil
 import sys
+import tempfile
 
 import numpy as np
 
-__all__ = ['main', 'inspect_model', 'pick_actions']
+from ._cli import ArgumentParser
+
+__all__ = ['main', 'inspect_model', 'pick_actions', 'OUTPUT_MARKER']
+
+#: A folder snet-inspect wrote carries this file; only such a folder is replaced whole.
+OUTPUT_MARKER = '.snet_inspect_output'
 
 
 def pick_actions(n_actions, grid_shape=None, count=4):
@@ -59,18 +66,89 @@ def load_any_model(path):
             raise batch_err from None
 
 
+def _check_out(out, model_path):
+    """Refuse an ``out`` whose replacement would delete what snet-inspect did not write."""
+    from ._cli import output_problem
+    out_real = Path(os.path.realpath(out))
+    for inside, what in ((Path(os.path.realpath(model_path)), 'the model file'),
+                         (Path(os.getcwd()).resolve(), 'the working directory')):
+        if inside == out_real or out_real in inside.parents:
+            msg = f'snet-inspect (--out): {out} holds {what}; choose a new folder'
+            raise ValueError(msg)
+    problem = output_problem(out, 'folder')
+    if problem is not None:
+        msg = f'snet-inspect (--out): {out} cannot be written: {problem}'
+        raise ValueError(msg)
+    if out_real.is_dir() and any(out_real.iterdir()) and not (out_real / OUTPUT_MARKER).is_file():
+        msg = (f'snet-inspect (--out): {out} is a non-empty folder snet-inspect did not write '
+               f'(no {OUTPUT_MARKER}); choose a new or empty folder')
+        raise ValueError(msg)
+
+
+def _publish(tmp, out):
+    """Move the finished folder ``tmp`` to ``out``, replacing an earlier output whole."""
+    if not out.exists():
+        os.rename(tmp, out)
+        return
+    old = Path(tempfile.mkdtemp(prefix=f'.{out.name}.old-', dir=out.parent))
+    os.rename(out, old / out.name)
+    try:
+        os.rename(tmp, out)
+    except OSError:
+        os.rename(old / out.name, out)
+        raise
+    finally:
+        shutil.rmtree(old, ignore_errors=True)
+
+
 def inspect_model(path, out_dir, actions=None, threshold=0.25):
     """Draw the maps of the model at ``path`` into ``out_dir``; return the written paths.
+
+    ``out_dir`` is written whole or not at all: the files go to a temporary folder beside it,
+    which then replaces it. It must be new, empty, or an earlier snet-inspect output.
 
     Raises
     ------
     snet_ros.core.errors.ModelFileError
-        If the file is neither a readable SNet model nor an OnlineSNet checkpoint.
+        If the file is neither a readable SNet model nor an OnlineSNet checkpoint, or its
+        maps cannot be drawn (the message names the file).
+    ValueError
+        For out-of-range ``actions`` or an ``out_dir`` that may not be replaced.
     """
-    from snet_ros.viz import figures, maps
+    from snet_ros.core.errors import ModelFileError
+    from snet_ros.core.persistence import _umask
     model, user = load_any_model(path)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(os.path.abspath(out_dir))
+    n_actions = model.n_actions_
+    grid_shape = (9, 9) if n_actions == 81 else None
+    if actions is None:
+        actions = pick_actions(n_actions, grid_shape)
+    bad = [q for q in actions if not 0 <= int(q) < n_actions]
+    if bad:
+        msg = f'snet-inspect (--actions): ids {bad} out of range [0, {n_actions})'
+        raise ValueError(msg)
+    _check_out(out, path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f'.{out.name}.tmp-', dir=out.parent))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())
+        (tmp / OUTPUT_MARKER).write_text('written by snet-inspect; replaced whole by the '
+                                         'next snet-inspect to this folder\n')
+        try:
+            names = _draw(model, user, path, tmp, actions, threshold)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
+            msg = f'{path}: cannot draw its maps: {" ".join(str(err).split())}'
+            raise ModelFileError(msg) from err
+        _publish(tmp, out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return [out / name for name in names]
+
+
+def _draw(model, user, path, out, actions, threshold):
+    """Write the PNGs and index.html of ``model`` into ``out``; return the file names."""
+    from snet_ros.viz import figures, maps
     shape = model.retina_shape_
     S, M = model.S_, model.M_
     n_actions = model.n_actions_
@@ -79,12 +157,6 @@ def inspect_model(path, out_dir, actions=None, threshold=0.25):
     if grid_shape is not None and isinstance(user, dict) and user.get('protocol') in ('xy', 'rz'):
         from snet_ros.sim import get_protocol
         protocol = get_protocol(user['protocol'])
-    if actions is None:
-        actions = pick_actions(n_actions, grid_shape)
-    bad = [q for q in actions if not 0 <= int(q) < n_actions]
-    if bad:
-        msg = f'snet-inspect (--actions): ids {bad} out of range [0, {n_actions})'
-        raise ValueError(msg)
     written = []
 
     def save(name, fig_or_rgb, caption):
@@ -138,14 +210,14 @@ def inspect_model(path, out_dir, actions=None, threshold=0.25):
             f'<h1>{html.escape(Path(path).name)}</h1><pre>'
             f'{html.escape(json.dumps(info, indent=1))}</pre>{body}</body></html>')
     (out / 'index.html').write_text(page, encoding='utf-8')
-    return [p for p, _ in written] + [out / 'index.html']
+    return [p.name for p, _ in written] + ['index.html']
 
 
 def main(args=None):
     """Entry point of ``snet-inspect``; returns the exit code."""
     from ._cli import command_line_args
     argv = command_line_args(args)
-    parser = argparse.ArgumentParser(prog='snet-inspect',
+    parser = ArgumentParser(prog='snet-inspect',
                                      description='Draw the maps of a saved SNet model (.npz).')
     parser.add_argument('model', help='model file written by SNet.save (or the learner node)')
     parser.add_argument('--out', required=True, help='output folder for PNGs and index.html')
@@ -158,7 +230,7 @@ def main(args=None):
     try:
         paths = inspect_model(parsed.model, parsed.out, parsed.actions, parsed.threshold)
     except (ModelFileError, ValueError, OSError) as err:
-        print(f'snet-inspect: error: {err}', file=sys.stderr)
+        print(f'snet-inspect: error: {" ".join(str(err).split())}', file=sys.stderr)
         return 2
     for p in paths:
         print(p)

@@ -38,9 +38,7 @@ Exit codes: 0 success, 2 bad input (one line on stderr naming the file and the p
 1 an unexpected internal error, 130 interrupted.
 """
 
-import argparse
 import json
-import math
 import os
 from pathlib import Path
 import shutil
@@ -51,7 +49,7 @@ import warnings
 
 import numpy as np
 
-from ._cli import command_line_args
+from ._cli import ArgumentParser, ProgressLog, command_line_args, output_problem
 
 __all__ = ['ReplayError', 'build_parser', 'load_replay_model', 'main', 'replay']
 
@@ -65,7 +63,7 @@ class ReplayError(Exception):
 
 def build_parser():
     """The argparse parser of ``replay``."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog='replay', description='Turn a recorded flight into triplets, a trained SNet and a '
         'report (paper IV-G defaults).')
     parser.add_argument('path', type=Path, help='ROS 1 .bag, ROS 2 bag folder / .mcap / .db3, '
@@ -108,32 +106,64 @@ def build_parser():
     return parser
 
 
+# Option ranges. The upper limits keep a typo from costing gigabytes or hours: 64x64 is the
+# largest retina bench/bench_scaling.py measures (the solver's memory grows with the square
+# of the pixel count), the paper's counts are 9-25 fields and 9 movement fields, and
+# --bins b gives up to b**4 actions.
+LIMITS = {'dt': (1e-6, 3600.0), 'rate_hz': (1e-3, 1e6), 'retina_pixels': (1, 64 * 64),
+          'sensors': (1, 256), 'motors': (1, 256), 'hidden': (1, 4096), 'bins': (1, 16),
+          'max_iter': (1, 10**7), 'blocks': (1, 10**4), 'seed': (0, 2**32 - 1)}
+
+
+def _in_range(name, value, unit=''):
+    lo, hi = LIMITS[name]
+    if not lo <= value <= hi:  # also refuses NaN
+        flag = '--' + name.replace('_', '-')
+        raise ReplayError(f'{flag}: must be between {lo:g} and {hi:g}{unit}, got {value}')
+
+
 def _check_opts(opts):
-    if not (opts.dt > 0 and math.isfinite(opts.dt)):
-        raise ReplayError(f'--dt: must be a positive number of seconds, got {opts.dt}')
+    _in_range('dt', opts.dt, ' s')
+    if opts.rate_hz is not None:
+        _in_range('rate_hz', opts.rate_hz, ' Hz')
     if len(opts.retina) not in (1, 2) or min(opts.retina) < 1:
         raise ReplayError(f'--retina: expected N or H W >= 1, got {opts.retina}')
-    for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks'):
-        if getattr(opts, name) is not None and getattr(opts, name) < 1:
-            raise ReplayError(f'--{name.replace("_", "-")}: must be >= 1')
-    if min(opts.sensors) < 1:
-        raise ReplayError(f'--sensors: must be >= 1, got {opts.sensors}')
-    if opts.rate_hz is not None and not opts.rate_hz > 0:
-        raise ReplayError(f'--rate-hz: must be > 0, got {opts.rate_hz}')
+    rows, cols = (opts.retina * 2)[:2]
+    n_pixels = rows * cols
+    if n_pixels > LIMITS['retina_pixels'][1]:
+        raise ReplayError(f'--retina: {rows}x{cols} = {n_pixels} pixels, more than the limit '
+                          f'of {LIMITS["retina_pixels"][1]} (64x64)')
+    for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks', 'seed'):
+        if getattr(opts, name) is not None:
+            _in_range(name, getattr(opts, name))
+    for k in opts.sensors:
+        if k > n_pixels:
+            # each receptive field needs pixels of its own; SNet cannot fit more fields
+            raise ReplayError(f"--sensors {k}: at most the retina's {n_pixels} pixels "
+                              f'({rows}x{cols}); use a larger --retina or fewer sensors')
+        _in_range('sensors', k)
+    val, test = opts.val_fraction, opts.test_fraction
+    if not 0.0 <= val < 1.0:
+        raise ReplayError(f'--val-fraction: must be in [0, 1), got {val}')
+    if not 0.0 < test < 1.0:
+        raise ReplayError(f'--test-fraction: must be in (0, 1), got {test}')
+    if not val + test < 1.0:
+        raise ReplayError(f'--test-fraction: --val-fraction {val:g} + --test-fraction {test:g} '
+                          'must be below 1, leaving triplets to train on')
 
 
 # ---------------------------------------------------------------------------------------------
 # recording -> triplets
 
 class _Progress:
+    """Time-stamped progress lines through a :class:`ProgressLog` (never before an error)."""
+
     def __init__(self, quiet):
-        self.quiet = quiet
+        self.log = ProgressLog(quiet)
         self.start = time.perf_counter()
 
     def __call__(self, text):
-        if not self.quiet:
-            print(f'[replay {time.perf_counter() - self.start:6.1f} s] {text}', file=sys.stderr,
-                  flush=True)
+        self.log(f'[replay {time.perf_counter() - self.start:6.1f} s] {text}')
 
 
 class _FrameTimes:
@@ -301,6 +331,15 @@ def _make_models(opts, n_actions, retina):
         models['identity'] = IdentityPredictor(n_actions=n_actions)
         models['patch_mean'] = PatchMeanPredictor(n_actions=n_actions)
     return models
+
+
+def _check_some_snet(models, results, path):
+    """Raise ReplayError when no SNet could be fitted: a run without a model is a failure."""
+    if any(name.startswith('snet_') for name in models):
+        return
+    why = '; '.join(f'{name}: {res["error"]}' for name, res in results.items()
+                    if name.startswith('snet_') and 'error' in res)
+    raise ReplayError(f'{path}: no SNet could be fitted ({why or "none was asked for"})')
 
 
 def fit_models(triplets, split, opts, progress=None):
@@ -497,6 +536,30 @@ def _publish(tmp, out):
         shutil.rmtree(old, ignore_errors=True)
 
 
+def _check_out_writable(out):
+    """Refuse, before any work, an ``--out`` that cannot be created or written."""
+    problem = output_problem(out, 'folder')
+    if problem is not None:
+        raise ReplayError(f'{out}: --out cannot be written: {problem}')
+
+
+def _write_and_publish(out, triplets, quantiser, split, models, results, report):
+    """Write every output into a temporary folder beside ``out``, then move it to ``out``."""
+    from snet_ros.core.persistence import _umask
+    parent = out.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f'.{out.name}.tmp-', dir=parent))
+    try:
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; the output is the user's
+        (tmp / OUTPUT_MARKER).write_text('written by snet_ros replay; this folder is '
+                                         'replaced whole by the next replay to it\n')
+        _write_outputs(tmp, triplets, quantiser, split, models, results, report)
+        _publish(tmp, out)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
 # ---------------------------------------------------------------------------------------------
 # driver
 
@@ -517,12 +580,14 @@ def replay(opts, progress=None):
     out = opts.out if opts.out is not None else Path(f'replay_{Path(opts.path).stem}')
     out = Path(os.path.abspath(out))
     check_out_folder(out, [opts.path])
+    _check_out_writable(out)
     triplets, quantiser, stats, info = load_triplets(opts, progress)
     t_read = time.perf_counter() - start
     split = split_blocks(len(triplets), opts.blocks, opts.val_fraction, opts.test_fraction,
                          opts.seed)
     progress(f'split: {split.note}')
     models, results = fit_models(triplets, split, opts, progress)
+    _check_some_snet(models, results, opts.path)
     settings = {'dt_s': opts.dt, 'retina_shape': list(triplets.retina_shape),
                 'n_bins': opts.bins, 'frame': opts.frame, 'interpolation': opts.interpolation,
                 'sensors': list(dict.fromkeys(opts.sensors)), 'motors': opts.motors,
@@ -542,19 +607,13 @@ def replay(opts, progress=None):
         'snet_ros_version': __version__,
         'timing_s': {'read_and_triplets': round(t_read, 3)},
     }
-    parent = out.parent
-    parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f'.{out.name}.tmp-', dir=parent))
+    report['out'] = str(out)
+    report['timing_s']['total'] = round(time.perf_counter() - start, 3)
     try:
-        report['out'] = str(out)
-        report['timing_s']['total'] = round(time.perf_counter() - start, 3)
-        (tmp / OUTPUT_MARKER).write_text('written by snet_ros replay; this folder is '
-                                         'replaced whole by the next replay to it\n')
-        _write_outputs(tmp, triplets, quantiser, split, models, results, report)
-        _publish(tmp, out)
-    finally:
-        if tmp.exists():
-            shutil.rmtree(tmp, ignore_errors=True)
+        _write_and_publish(out, triplets, quantiser, split, models, results, report)
+    except OSError as err:
+        raise ReplayError(f'{out}: cannot write the output ({err}); nothing was '
+                          'written') from err
     progress(f'wrote {out} ({len(report["files"])} files)')
     return report
 
@@ -568,17 +627,21 @@ def main(args=None):
     try:
         report = replay(opts, progress)
     except ReplayError as err:
+        progress.log.fail()
         print(f'replay: error: {" ".join(str(err).split())}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        progress.log.fail()
         print('replay: interrupted; nothing written', file=sys.stderr)
         return 130
     except Exception as err:  # noqa: BLE001 - one line unless --debug
+        progress.log.fail()
         if opts.debug:
             raise
         print(f'replay: internal error ({type(err).__name__}): {" ".join(str(err).split())} '
               f'(rerun with --debug for the traceback)', file=sys.stderr)
         return 1
+    progress.log.done()
     if opts.json:
         print(json.dumps(report, indent=2, default=_json_default))
     return 0

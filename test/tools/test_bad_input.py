@@ -45,7 +45,7 @@ def assert_nothing_left(folder, names):
 
 @pytest.fixture
 def csv_log(tmp_path):
-    """A 40-frame CSV log at 10 Hz of small PNGs; returns a writer taking row overrides."""
+    """Write 40 small PNGs (10 Hz); return a writer of their CSV log taking row overrides."""
     rng = np.random.default_rng(0)
     for k in range(40):
         cv2.imwrite(str(tmp_path / f'f{k:02d}.png'),
@@ -198,7 +198,7 @@ def test_a_write_failure_after_the_fit_is_bad_output_not_an_internal_error(tmp_p
 # -- 5. size limits (the pixel budget itself is tested in test/io/test_image_limits.py) --------
 
 def big_png(width, height):
-    """A valid 8-bit gray PNG of ``width x height`` zeros, built without allocating it."""
+    """Return a valid 8-bit gray PNG of ``width x height`` zeros, built row by row."""
     def chunk(kind, payload):
         return (len(payload).to_bytes(4, 'big') + kind + payload
                 + zlib.crc32(kind + payload).to_bytes(4, 'big'))
@@ -259,14 +259,15 @@ def test_a_json_write_failing_after_the_run_keeps_the_results(tmp_path, capsys, 
                 'models': {}, 'settings': {}}
     monkeypatch.setattr(compare, 'run_compare', fake_run)
     monkeypatch.setattr(experiment, '_print_tables', lambda result: None)
-    monkeypatch.setenv('TMPDIR', str(tmp_path / 'tmp'))
-    (tmp_path / 'tmp').mkdir()
     (tmp_path / 'sub').mkdir()
     rc = experiment.main(['compare', '--quick', '--json', str(target)])
     err = capsys.readouterr().err
     assert_one_line_error(rc, err, 'snet-experiment compare', 'r.json', 'results kept in')
     kept = Path(err.split('results kept in ')[1].split()[0])
-    assert json.loads(kept.read_text())['summary']['runs'] == 1
+    try:
+        assert json.loads(kept.read_text())['summary']['runs'] == 1
+    finally:
+        kept.unlink()
     assert not list(tmp_path.glob('sub*.tmp')) and not list(tmp_path.glob('**/*.tmp'))
 
 
@@ -286,7 +287,7 @@ def test_experiment_refuses_zero_and_out_of_range_counts(argv, pattern, capsys, 
     assert_one_line_error(rc, capsys.readouterr().err, f'snet-experiment {argv[0]}', pattern)
 
 
-def test_inf_pixel_in_an_environment_image_is_bad_input(tmp_path, capsys, no_work):
+def test_inf_pixel_in_an_environment_image_is_bad_input(tmp_path, capsys):
     env = np.random.default_rng(0).uniform(size=(64, 64)).astype(np.float32)
     env[10, 10] = np.inf
     assert cv2.imwrite(str(tmp_path / 'env.tiff'), env)
@@ -522,3 +523,40 @@ def test_atomic_writes_follow_the_umask(tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE((tmp_path / 'f.bin').stat().st_mode) == 0o640
+
+
+class _Terminal:
+    def __init__(self):
+        self.text = ''
+
+    def isatty(self):
+        return True
+
+    def write(self, text):
+        self.text += text
+
+    def flush(self):
+        pass
+
+
+def test_progress_on_a_terminal_is_one_status_line_cleared_by_an_error():
+    from snet_ros.tools._cli import ProgressLog
+    term = _Terminal()
+    log = ProgressLog(stream=term)
+    log('reading')
+    log('fitting')
+    log.fail()
+    term.write('replay: error: x\n')
+    # what a terminal shows: each \r\x1b[K erases the line it returns to
+    shown = term.text.split('\r\x1b[K')[-1]
+    assert shown == 'replay: error: x\n' and '\n' not in term.text[:-1]
+
+
+def test_progress_on_a_terminal_keeps_the_last_status_line_on_success():
+    from snet_ros.tools._cli import ProgressLog
+    term = _Terminal()
+    log = ProgressLog(stream=term)
+    log('reading')
+    log('wrote o')
+    log.done()
+    assert term.text.split('\r\x1b[K')[-1] == 'wrote o\n'

@@ -7,9 +7,9 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
-import cv2
 import numpy as np
 
+from ..._imagefile import ImageDecodeError, decode_image_bytes
 from .errors import RecordingError
 
 __all__ = ['Recording']
@@ -94,26 +94,54 @@ class StrictlyIncreasing:
 def read_gray_file(path, where=''):
     """Read an image file with OpenCV as float32 grayscale of shape (H, W) in [0, 1].
 
-    8-bit files are divided by 255; 16-bit files (PNG/TIFF) by 65535.
+    8-bit files are divided by 255; 16-bit files (PNG/TIFF) by 65535; float files (TIFF) must
+    hold finite values and are clipped to [0, 1]. The header's size is checked against
+    :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS` before decoding, and a frame the decoder
+    reports as corrupt is refused rather than used.
     """
     try:
-        img = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE | cv2.IMREAD_ANYDEPTH)
-    except cv2.error as err:
-        msg = f'{path}: OpenCV cannot read the image{where}: {err}'
+        data = Path(path).read_bytes()
+    except FileNotFoundError as err:
+        msg = f'{path}: image file is missing{where}'
         raise RecordingError(msg) from err
-    if img is None:
-        what = 'is missing' if not Path(path).exists() else 'cannot be decoded by OpenCV'
-        msg = f'{path}: image file {what}{where}'
-        raise RecordingError(msg)
+    except OSError as err:
+        msg = f'{path}: cannot read the image file{where}: {err.strerror or err}'
+        raise RecordingError(msg) from err
+    try:
+        img = decode_image_bytes(data, str(path))
+    except ImageDecodeError as err:
+        if err.over_budget:
+            msg = f'{path}: {err.reason}{where}'
+        else:
+            msg = f'{path}: image file cannot be decoded by OpenCV{where}: {err.reason}'
+        raise RecordingError(msg) from err
     if img.dtype == np.uint8:
         return img.astype(np.float32) / np.float32(255.0)
     if img.dtype == np.uint16:
         return img.astype(np.float32) / np.float32(65535.0)
-    return np.clip(img.astype(np.float32), 0.0, 1.0)
+    img = img.astype(np.float32)
+    if not np.all(np.isfinite(img)):
+        bad = int(np.count_nonzero(~np.isfinite(img)))
+        msg = f'{path}: float image holds {bad} NaN or inf pixel values{where}'
+        raise RecordingError(msg)
+    return np.clip(img, 0.0, 1.0)
 
 
-def check_finite_pose(path, values, where):
-    """Raise RecordingError when any of ``values`` (x, y, z, yaw) is NaN or infinite."""
+#: The largest pose coordinate accepted, in metres: far beyond any flight (UTM northings are
+#: below 1e7 m), small enough that differences of poses stay exact to millimetres.
+MAX_POSE_COORDINATE_M = 1e9
+
+
+def check_finite_pose(path, values, where, n_coordinates=3):
+    """Raise RecordingError when any of ``values`` is NaN or infinite, or too large.
+
+    The first ``n_coordinates`` values are positions in metres and must not exceed
+    :data:`MAX_POSE_COORDINATE_M` in magnitude; the rest (angles, quaternions) only finite.
+    """
     if not np.all(np.isfinite(values)):
         msg = f'{path}: non-finite pose {tuple(float(v) for v in values)}{where}'
+        raise RecordingError(msg)
+    if any(abs(float(v)) > MAX_POSE_COORDINATE_M for v in values[:n_coordinates]):
+        msg = (f'{path}: pose {tuple(float(v) for v in values)}{where} has a coordinate '
+               f'beyond {MAX_POSE_COORDINATE_M:g} m')
         raise RecordingError(msg)

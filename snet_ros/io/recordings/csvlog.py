@@ -29,13 +29,15 @@ import csv
 import math
 
 from ..motion import Pose
-from ._base import Recording, read_gray_file
+from ._base import MAX_POSE_COORDINATE_M, Recording, read_gray_file
 from .errors import RecordingError
 
 __all__ = ['COLUMNS', 'CsvRecording']
 
 COLUMNS = ('t', 'image', 'x', 'y', 'z', 'yaw')
 _NUMERIC = ('t', 'x', 'y', 'z', 'yaw')
+#: The largest ``|t|`` in seconds: times are int64 nanoseconds, which end near 9.2e9 s.
+MAX_TIME_S = 9.2e9
 
 
 class CsvRecording(Recording):
@@ -69,7 +71,7 @@ class CsvRecording(Recording):
         if self._is_open:
             return
         try:
-            with open(self.path, newline='', encoding='utf-8') as fh:
+            with open(self.path, newline='', encoding='utf-8-sig') as fh:  # a BOM is dropped
                 rows = self._parse(fh)
         except (OSError, UnicodeDecodeError, csv.Error) as err:
             msg = f'{self.path}: cannot read CSV: {err}'
@@ -122,6 +124,12 @@ class CsvRecording(Recording):
                     raise RecordingError(msg) from err
                 if not math.isfinite(values[name]):
                     msg = f'{self.path}: row {line} column {name}: not finite: {text!r}'
+                    raise RecordingError(msg)
+            for name, limit in (('t', MAX_TIME_S), ('x', MAX_POSE_COORDINATE_M),
+                                ('y', MAX_POSE_COORDINATE_M), ('z', MAX_POSE_COORDINATE_M)):
+                if abs(values[name]) > limit:
+                    msg = (f'{self.path}: row {line} column {name}: {values[name]!r} is beyond '
+                           f'+-{limit:g} ({"seconds" if name == "t" else "metres"})')
                     raise RecordingError(msg)
             t_ns = round(values['t'] * 1e9)
             if last_t is not None and t_ns <= last_t:

@@ -41,6 +41,11 @@ IMAGE_SUFFIXES = ('.png', '.jpg', '.jpeg', '.bmp', '.tif', '.tiff', '.pgm', '.pp
 FRAMES = ('ned', 'enu')
 
 
+#: Frame rates a pose folder may declare: the frame times are int64 nanoseconds, and below
+#: one frame per 1000 s (or above 1 MHz) a rate is a typo, not a camera.
+MIN_RATE_HZ, MAX_RATE_HZ = 1e-3, 1e6
+
+
 def _image_files(folder):
     return sorted(p for p in folder.iterdir()
                   if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES)
@@ -138,8 +143,9 @@ class PoseFolderRecording(Recording):
         except (TypeError, ValueError) as err:
             msg = f'{self.path}: rate_hz must be a positive number, got {self.rate_hz!r}'
             raise RecordingError(msg) from err
-        if not rate > 0.0 or rate == float('inf'):
-            msg = f'{self.path}: rate_hz must be a positive number, got {self.rate_hz!r}'
+        if not MIN_RATE_HZ <= rate <= MAX_RATE_HZ:
+            msg = (f'{self.path}: rate_hz must be between {MIN_RATE_HZ:g} and '
+                   f'{MAX_RATE_HZ:g} Hz, got {self.rate_hz!r}')
             raise RecordingError(msg)
         if not self.path.is_dir():
             msg = f'{self.path}: pose folder does not exist or is not a folder'

@@ -68,7 +68,7 @@ ROS2_SUFFIXES = ('.mcap', '.db3')
 # What rosbags and its storage back ends raise on truncated or corrupt files.
 _LOW_ERRORS = (AnyReaderError, Reader1Error, Reader2Error, SerdeError, TypesysError, OSError,
                sqlite3.Error, struct.error, EOFError, IndexError, KeyError, ValueError,
-               AssertionError, RuntimeError)
+               AssertionError, RuntimeError, OverflowError, UnicodeDecodeError)
 
 
 def _stamp_ns(msg, t_bag):
