@@ -279,8 +279,11 @@ BOOT_MS = st.one_of(st.integers(0, 2**32 - 1), st.sampled_from([0, 2**32 - 1, 2*
 
 @st.composite
 def mavlink_stream(draw):
-    """ATTITUDE / LOCAL_POSITION_NED / GLOBAL_POSITION_INT messages with NaN, huge values,
-    ``time_boot_ms`` wrapping at 2**32 and reboots (time going back)."""
+    """Draw MAVLink pose messages: NaN, huge values, wraps at 2**32 ms, reboots.
+
+    ATTITUDE, LOCAL_POSITION_NED and GLOBAL_POSITION_INT (and a HEARTBEAT, ignored), with
+    ``time_boot_ms`` steps of 20 ms, 0 (repeat), back by 5 s (a reboot) or a full wrap.
+    """
     msgs = []
     boot = draw(BOOT_MS)
     for _ in range(draw(st.integers(1, 12))):
