@@ -67,13 +67,18 @@ _TEMP_RE = re.compile(r'^(?P<pid>\d+)-[^.]+\.tmp$')
 
 
 def _pid_alive(pid):
+    """True while process ``pid`` runs (a zombie, dead but not yet reaped, does not count)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:  # another user's live process
         return True
-    return True
+    try:
+        with open(f'/proc/{pid}/stat', encoding='ascii', errors='replace') as fh:
+            return fh.read().rsplit(')', 1)[1].split()[0] != 'Z'
+    except (OSError, IndexError):
+        return True
 
 
 def remove_stale_temp_files(path):
