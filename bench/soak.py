@@ -99,7 +99,7 @@ def _children(pid):
 class _Listener:
     """Records triplet stamps, prediction stamps and the last status of each node."""
 
-    def __init__(self):
+    def __init__(self, domain_id):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.qos import QoSProfile
@@ -107,7 +107,7 @@ class _Listener:
         from std_msgs.msg import String
 
         self.context = rclpy.Context()
-        rclpy.init(context=self.context)
+        rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node('soak_listener', context=self.context)
         self.lock = threading.Lock()
         self.triplet_stamps = []
@@ -162,15 +162,20 @@ class _Listener:
 
 
 def run_soak(flight_s=3600.0, time_scale=10.0, camera_rate_hz=20.0, warmup_min=10,
-             train_every=500, buffer_size=1000, workdir=None, log=print):
-    """Fly, sample and check; return the result dict (``ok`` says whether all checks hold)."""
-    domain_id, lock = _free_domain_id()
+             train_every=500, buffer_size=1000, workdir=None, log=print, domain_id=None):
+    """Fly, sample and check; return the result dict (``ok`` says whether all checks hold).
+
+    ``domain_id`` is the ROS domain to use (a test passes its own); by default a free one is
+    locked for the run.
+    """
+    lock = None
+    if domain_id is None:
+        domain_id, lock = _free_domain_id()
     workdir = Path(workdir or tempfile.mkdtemp(prefix='snet_soak_'))
     workdir.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1',
            'OMP_NUM_THREADS': '1', 'OPENBLAS_NUM_THREADS': '1',
            'PYTHONPATH': str(REPO) + os.pathsep + os.environ.get('PYTHONPATH', '')}
-    os.environ['ROS_DOMAIN_ID'] = str(domain_id)
     nodes = {
         'sim': ('sim_node', {'flight': 'random', 'camera_width': 32, 'camera_height': 32,
                              'camera_rate_hz': camera_rate_hz, 'time_scale': time_scale,
@@ -183,7 +188,7 @@ def run_soak(flight_s=3600.0, time_scale=10.0, camera_rate_hz=20.0, warmup_min=1
                                      'buffer_size': buffer_size, 'n_sensors': 6,
                                      'n_motors': 6, 'max_iter': 100, 'status_period_s': 1.0}),
     }
-    listener = _Listener()
+    listener = _Listener(domain_id)
     procs = {}
     try:
         for name, (module, params) in nodes.items():
@@ -233,7 +238,8 @@ def run_soak(flight_s=3600.0, time_scale=10.0, camera_rate_hz=20.0, warmup_min=1
         for proc in procs.values():
             _stop(proc)
         listener.close()
-        lock.close()
+        if lock is not None:
+            lock.close()
     return _verdict(samples, triplets, preds, status, cstatus, warmup_min, flight_s,
                     time_scale, camera_rate_hz, train_every, buffer_size, workdir)
 
