@@ -15,7 +15,6 @@ nodes with SIGINT (the learner saves its model), waits for them, and prints wher
 and the ``snet-inspect`` command that draws its maps.
 """
 
-import argparse
 import json
 import os
 import random
@@ -33,9 +32,9 @@ DT_NS = 500_000_000
 
 
 def _parse(argv):
-    from ._cli import command_line_args
+    from ._cli import ArgumentParser, command_line_args
 
-    parser = argparse.ArgumentParser(prog='snet-demo', description=__doc__.split('\n')[0])
+    parser = ArgumentParser(prog='snet-demo', description=__doc__.split('\n')[0])
     parser.add_argument('--duration', type=float, default=90.0, help='seconds to run')
     parser.add_argument('--flight', choices=('xy', 'rz', 'random'), default='xy')
     parser.add_argument('--time-scale', type=float, default=10.0,
