@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from snet_ros.core.persistence import write_bytes_atomic
 from snet_ros.sim import get_protocol
 from snet_ros.viz import figures, maps
 
@@ -356,18 +357,14 @@ def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', 
             'created': datetime.datetime.now().isoformat(timespec='seconds')}
     results['meta'] = meta
     json_path = out / 'results.json'
-    tmp = json_path.with_name('results.json.tmp')
-    tmp.write_text(json.dumps(results, indent=1))
-    tmp.replace(json_path)
+    write_bytes_atomic(json_path, json.dumps(results, indent=1).encode('utf-8'))
     progress('drawing figures')
     # Render from the JSON as written, so the page shows exactly what results.json holds.
     results = json.loads(json_path.read_text())
     meta['wall_s'] = round(time.perf_counter() - t0, 1)
     page = render_html(results, meta=meta)
     html_path = out / 'report.html'
-    tmp = html_path.with_name('report.html.tmp')
-    tmp.write_text(page, encoding='utf-8')
-    tmp.replace(html_path)
+    write_bytes_atomic(html_path, page.encode('utf-8'))
     wall = time.perf_counter() - t0
     progress(f'wrote {html_path} ({len(page) / 1e6:.1f} MB) in {wall:.0f} s')
     return {'html': html_path, 'json': json_path, 'wall_s': wall}
