@@ -130,7 +130,7 @@ def _bmp_size(buf):
 
 
 def encoded_image_size(data):
-    """The ``(width, height)`` a PNG, JPEG, TIFF or BMP header declares, else ``None``.
+    """Return the ``(width, height)`` a PNG, JPEG, TIFF or BMP header declares, else None.
 
     Reads only the header, so a file's size can be checked before it is decoded.
     """
@@ -151,6 +151,18 @@ _DECODER_ERRORS = ('Corrupt JPEG data', 'Premature end of JPEG file', 'libpng er
                    'Invalid SOS parameters', 'Bogus marker length', 'Unsupported marker type')
 _DECODER_NOTES = ('libpng warning', 'JPEG', 'TIFF', 'libtiff', 'Warning:')
 _native_lock = threading.Lock()
+_capture_file = {}  # pid -> the temporary file fd 2 points to during a decode (reused)
+
+
+def _capture_target():
+    """Return the process's reusable capture file, emptied (a new one after a fork)."""
+    tmp = _capture_file.get(os.getpid())
+    if tmp is None:
+        _capture_file.clear()
+        tmp = _capture_file[os.getpid()] = tempfile.TemporaryFile()
+    tmp.seek(0)
+    tmp.truncate()
+    return tmp
 
 
 @contextlib.contextmanager
@@ -168,15 +180,15 @@ def _native_stderr():
             yield []  # no usable fd 2: decode without collecting
             return
         collected = []
-        with tempfile.TemporaryFile() as tmp:
-            os.dup2(tmp.fileno(), 2)
-            try:
-                yield collected
-            finally:
-                os.dup2(saved, 2)
-                os.close(saved)
-                tmp.seek(0)
-                text = tmp.read().decode('utf-8', errors='replace')
+        tmp = _capture_target()
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield collected
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            text = tmp.read().decode('utf-8', errors='replace')
         other = []
         for line in text.splitlines():
             if any(key in line for key in _DECODER_ERRORS + _DECODER_NOTES):
