@@ -37,7 +37,7 @@ _umask_lock = threading.Lock()
 
 
 def _umask():
-    """The process umask, read without changing it where Linux allows (``/proc``)."""
+    """Return the process umask, read without changing it where Linux allows (/proc)."""
     try:
         with open('/proc/self/status', encoding='ascii') as fh:
             for line in fh:
@@ -67,7 +67,7 @@ _TEMP_RE = re.compile(r'^(?P<pid>\d+)-[^.]+\.tmp$')
 
 
 def _pid_alive(pid):
-    """True while process ``pid`` runs (a zombie, dead but not yet reaped, does not count)."""
+    """Tell whether process ``pid`` runs (a zombie, dead but not reaped, does not count)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:

@@ -79,7 +79,7 @@ class ProgressLog:
             self.lines.append(text)
 
     def done(self):
-        """The run succeeded: keep the last status line, or write the kept lines."""
+        """End a successful run: keep the last status line, or write the kept lines."""
         if self.tty and self._shown:
             self.stream.write('\n')
         for line in self.lines:
@@ -89,7 +89,7 @@ class ProgressLog:
         self.stream.flush()
 
     def fail(self):
-        """The run failed: clear the status line, drop the kept lines."""
+        """End a failed run: clear the status line, drop the kept lines."""
         if self.tty and self._shown:
             self.stream.write('\r\x1b[K')
             self.stream.flush()
