@@ -6,6 +6,7 @@ import argparse
 import os
 from pathlib import Path
 import sys
+import tempfile
 from typing import Optional, Sequence
 
 
@@ -119,4 +120,12 @@ def output_problem(path, kind='file'):
         return f'{parent} is not a folder, so {path} cannot be created'
     if not os.access(parent, os.W_OK | os.X_OK):
         return f'{parent} is not writable, so {path} cannot be written'
+    # os.access says yes to root everywhere, and knows nothing of read-only mounts or /proc:
+    # creating (and removing) a probe file is the check that holds for every user.
+    try:
+        fd, probe = tempfile.mkstemp(prefix='.snet-write-probe-', dir=parent)
+    except OSError as err:
+        return f'{parent} is not writable ({err.strerror}), so {path} cannot be written'
+    os.close(fd)
+    os.unlink(probe)
     return None

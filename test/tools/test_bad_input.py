@@ -162,16 +162,12 @@ def test_mcap_with_a_flipped_byte_at_offset_100_is_bad_input(tmp_path, capsys):
     assert not (tmp_path / 'o').exists()
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason='root may write into a read-only folder')
-def test_unwritable_out_is_refused_before_the_fit(tmp_path, capsys):  # pragma: no cover
-    ro = tmp_path / 'ro'
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        code, _, err = run_replay([SAMPLE_BAG, '--out', ro / 'o', *FAST], capsys)
-    finally:
-        ro.chmod(0o700)
-    assert_one_line_error(code, err, 'replay', 'not writable')
+def test_unwritable_out_is_refused_before_the_fit(tmp_path, capsys, monkeypatch):
+    # /proc takes no new files, not even from root (for whom a chmod 0500 folder is writable).
+    import snet_ros.tools.replay as mod
+    monkeypatch.setattr(mod, 'load_triplets', lambda *a, **k: pytest.fail('work started'))
+    code, _, err = run_replay([SAMPLE_BAG, '--out', '/proc/snet_ros_test/o', *FAST], capsys)
+    assert_one_line_error(code, err, 'replay', 'not writable', '/proc')
 
 
 def test_out_under_a_file_is_refused_before_the_fit(tmp_path, capsys, monkeypatch):
