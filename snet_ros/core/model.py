@@ -134,6 +134,11 @@ class SNet(PredictorMixin):
         True if the stopping rule (or the time budget) ended the run, False if ``max_iter`` did.
     history_ : list of dict
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
+    S_init_ : ndarray of shape (n_sensors, Ns)
+        The receptive fields this fit started from (after the norm constraint; the warm start's
+        ``S_`` with ``warm_start``). Not saved by :meth:`save`.
+    M_init_ : ndarray of shape (n_actions, n_motors)
+        The movement fields this fit started from, likewise.
     """
 
     def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
@@ -288,6 +293,8 @@ class SNet(PredictorMixin):
                                        rng, noise=self.init_noise, init=self.init,
                                        s_norm=settings.s_norm, m_norm=settings.m_norm,
                                        images=I0)
+        # The start, kept for the paper's "initialisation" panels (Figs. 6 and 7).
+        self.S_init_, self.M_init_ = state.S.copy(), state.M.copy()
         (S, M, P, best_iter), n_iter, stopped = _solver.run(
             state, data, settings, val_data, callback=callback, time_budget_s=self.time_budget_s)
         self.S_, self.M_, self.P_ = S, M, P

@@ -30,6 +30,7 @@ from ._common import (
     package_version,
     to_list,
 )
+from .claims import run_fields
 
 __all__ = ['MODEL_NAMES', 'NET_NAMES', 'REFERENCE_NAMES', 'PAPER', 'PROTOTYPE', 'STRIP_ACTIONS',
            'FLOW_ACTIONS', 'run_compare', 'action_id']
@@ -111,6 +112,7 @@ def snet_example(model, protocol, test, extra_models=()):
                       'label': f'u = {_fmt_params(params)}',
                       'Pq': to_list(model.predictors([q])[0])})
     return {'S': to_list(model.S_), 'M': to_list(model.M_), 'P': to_list(model.P_),
+            'S_init': to_list(model.S_init_, 4), 'M_init': to_list(model.M_init_, 4),
             'retina_shape': [int(v) for v in model.retina_shape_],
             'history': model.history_, 'n_iter': int(model.n_iter_),
             'best_iter': int(model.best_iter_), 'strips': strips, 'flows': flows}
@@ -197,6 +199,7 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
         rec['rf_components'] = {str(k): int(v) for k, v in comps.items()}
         rec['rfs_contiguous'] = bool(maps.contiguous_rfs(snet.S_, snet.retina_shape_))
         rec['n_used_rfs'] = int(len(maps.used_rfs(snet.S_)))
+        rec['fields'] = run_fields(snet, fitted['NNet'], test)   # for claims.compare_claims
         records.append(rec)
         if example is None:
             example = snet_example(snet, prot, test, [('NNet', fitted['NNet']),

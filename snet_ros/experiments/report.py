@@ -21,7 +21,7 @@ import numpy as np
 from snet_ros.sim import get_protocol
 from snet_ros.viz import figures, maps
 
-from . import compare, drone, size, tables
+from . import claims, compare, drone, flight, size, tables
 from . import environment as environment_exp
 from ._common import FULL, Progress, package_version
 
@@ -49,7 +49,9 @@ def run_all(quick=False, runs=None, seed=0, environment='texture', recording=Non
     """Run every experiment; return the results dict that the report is made from.
 
     ``plan`` (like :data:`QUICK_REPORT`) overrides the sizes; a failing drone experiment (no
-    recording) is recorded as ``{'skipped': reason}``.
+    recording) is recorded as ``{'skipped': reason}``. ``results['claims']`` holds the paper's
+    qualitative claims measured on the compare runs (:func:`claims.compare_claims`), and the
+    drone result its recording's flight path (``track``, :func:`flight.flight_track`).
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     if plan is None:
@@ -72,6 +74,15 @@ def run_all(quick=False, runs=None, seed=0, environment='texture', recording=Non
     except ValueError as err:
         progress(f'drone: skipped ({err})')
         results['drone'] = {'experiment': 'drone', 'skipped': str(err)}
+    if 'skipped' not in results['drone']:
+        try:
+            results['drone']['track'] = flight.flight_track(
+                results['drone']['settings']['recording'])
+        except ValueError as err:
+            progress(f'drone: no flight path ({err})')
+    progress("claims: measuring the paper's qualitative claims on the compare runs")
+    results['claims'] = claims.compare_claims(results['compare_xy'], results['compare_rz'],
+                                              random_state=seed)
     results['plan'] = plan
     return results
 
@@ -110,12 +121,23 @@ def _compare_figures(res, n_flow_maps=None):
     out.append((f'Fig. 6 ({name}): receptive fields of run 0 (argmax, Voronoi of centroids)',
                 _png(figures.rf_map_figure(S, shape, voronoi=True,
                                            title=f'{name}: sensor RFs'))))
+    if 'S_init' in ex:
+        out.append((f"Fig. 6 ({name}): receptive fields of run 0 at initialisation (the paper's "
+                    "random partition, init='partition') and after fitting",
+                    _png(figures.init_final_figure(np.asarray(ex['S_init']), S, 'rf', shape,
+                                                   title=f'{name}: sensor RFs'))))
     out.append((f'{name}: RF overlap (hue = blend of RF colours, brightness = total weight)',
                 _png(maps.rf_overlap_map(S, shape, scale=16))))
     axes = _grid_axes(prot)
     out.append((f'Fig. 7 ({name}): movement fields of run 0 on the action grid',
                 _png(figures.mf_map_figure(M, prot.grid_shape, title=f'{name}: motor MFs',
                                            **axes))))
+    if 'M_init' in ex:
+        out.append((f'Fig. 7 ({name}): movement fields of run 0 at initialisation and after '
+                    'fitting',
+                    _png(figures.init_final_figure(np.asarray(ex['M_init']), M, 'mf',
+                                                   prot.grid_shape, title=f'{name}: motor MFs',
+                                                   **axes))))
     first = ex['flows'][0]
     Pq = np.asarray(first['Pq'])
     vec = first['params'] if prot.name == 'xy' else None
@@ -191,6 +213,14 @@ def _environment_figures(res):
 
 def _drone_figures(res):
     out = []
+    track = res.get('track')
+    if track:
+        out.append((f"Fig. 13: flight path of {res['settings']['recording_name']} "
+                    f"({track['n_poses']} poses, {track['duration_s']:.0f} s; colour = time, "
+                    'arrows = yaw)',
+                    _png(figures.flight_path_figure(track['t_s'], track['x'], track['y'],
+                                                    track['yaw'],
+                                                    arrow_every_s=_arrow_step(track)))))
     shape = tuple(res['settings']['retina_shape'])
     pp = {}
     strips = {}
@@ -220,6 +250,24 @@ def _drone_figures(res):
     return out
 
 
+def _arrow_step(track):
+    """Seconds between yaw arrows: about 30 arrows over the flight, a round number."""
+    raw = max(float(track['duration_s']) / 30.0, 1e-3)
+    return min((v for v in (1, 2, 5, 10, 20, 30, 60, 120, 300, 600) if v >= raw), default=raw)
+
+
+def _claims_figures(results):
+    c = results.get('claims')
+    if not c:
+        return []
+    e = c['rf_size_eccentricity']
+    pts = {name: (e[k]['distance'], e[k]['area'])
+           for k, name in (('xy', 'ExpXY'), ('rz', 'ExpRZ'))}
+    return [('RF effective area against the distance of its centroid from the retina centre, '
+             'all runs pooled (lines: least squares)',
+             _png(figures.rf_size_eccentricity_figure(pts)))]
+
+
 def report_figures(results, quick=False):
     """All figures of the report as ``{section: [(caption, data_uri), ...]}``.
 
@@ -229,6 +277,7 @@ def report_figures(results, quick=False):
     for prot in ('xy', 'rz'):
         out[f'compare_{prot}'] = _compare_figures(results[f'compare_{prot}'],
                                                   n_flow_maps=2 if quick else None)
+    out['claims'] = _claims_figures(results)
     out['size'] = _size_figures(results['size'])
     out['environment'] = _environment_figures(results['environment'])
     if 'skipped' not in results['drone']:
@@ -256,6 +305,7 @@ figcaption { font-size: 0.8em; color: #444; max-width: 30em; padding-top: 0.3em;
 pre { background: #f4f4f4; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
 .summary { background: #eef6ee; border-left: 4px solid #4a4; padding: 0.5em 1em; }
 .warn { background: #fbf3e6; border-left: 4px solid #c80; padding: 0.5em 1em; }
+ul.claims li { margin-bottom: 0.5em; } span.note { font-size: 0.85em; color: #555; }
 """
 
 _SECTIONS = [
@@ -292,6 +342,25 @@ def _summary_html(key, res):
             f'nNNet {m["nNNet"]["rmse_mean"]:.4f}.</p>')
 
 
+_CLAIMS_TITLE = "The paper's qualitative claims, as numbers (IV-B, IV-C, Figs. 5-7)"
+
+
+def _claims_html(c, figs):
+    if not c:
+        return (f'<section id="claims"><h2>{html.escape(_CLAIMS_TITLE)}</h2><p class="warn">'
+                'Not measured: these results hold no claims.</p></section>')
+    items = ''.join(f'<li><b>{"holds" if c[k]["holds"] else "does not hold"}</b> -- '
+                    f'{html.escape(c[k]["claim"])}. {html.escape(c[k]["sentence"])} '
+                    f'<span class="note">Measure: {html.escape(c[k]["measure"])}.</span></li>'
+                    for k in ('rf_size_eccentricity', 'rf_size_uniformity',
+                              'mf_angular_grouping', 'border_error'))
+    return (f'<section id="claims"><h2>{html.escape(_CLAIMS_TITLE)}</h2>'
+            '<p>Measured on every run of the two model comparisons above; each claim holds '
+            'when the direction the paper states is seen and its test gives p &lt; '
+            f'{c["alpha"]:g} at this report\'s size.</p><ul class="claims">{items}</ul>'
+            + claims.claims_table(c).to_html() + _figs_html(figs) + '</section>')
+
+
 def render_html(results, figs=None, meta=None):
     """Return the report page (a string) made from ``results`` (and its figures)."""
     meta = meta or {}
@@ -305,8 +374,9 @@ def render_html(results, figs=None, meta=None):
         parts.append('<p class="warn">Quick report: small data sets, few runs and capped '
                      'iterations. The numbers show the pipeline works; they are not the '
                      "paper's protocol. Run without <code>--quick</code> for that.</p>")
+    nav = _SECTIONS[:2] + [('claims', _CLAIMS_TITLE)] + _SECTIONS[2:]
     parts.append('<nav><ul>' + ''.join(f'<li><a href="#{k}">{html.escape(t)}</a></li>'
-                                       for k, t in _SECTIONS)
+                                       for k, t in nav)
                  + '<li><a href="#reproduce">Settings and reproduction</a></li></ul></nav>')
     for key, title in _SECTIONS:
         res = results[key]
@@ -320,6 +390,8 @@ def render_html(results, figs=None, meta=None):
         parts.append(_figs_html(figs.get(key, [])))
         parts.append('<details><summary>Settings</summary>' + _settings_html(res)
                      + '</details></section>')
+        if key == 'compare_rz':
+            parts.append(_claims_html(results.get('claims'), figs.get('claims', [])))
     cmd = meta.get('command') or 'snet-experiment report --out DIR' + (' --quick' if quick
                                                                         else '')
     info = {'command': cmd, 'seed': meta.get('seed'), 'quick': quick,
@@ -344,7 +416,8 @@ def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', 
     Returns
     -------
     dict
-        ``{'html': Path, 'json': Path, 'wall_s': float}``
+        ``{'html': Path, 'json': Path, 'wall_s': float, 'claims': list of str}`` (``claims``:
+        one sentence per claim, :func:`claims.claim_sentences`)
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t0 = time.perf_counter()
@@ -370,4 +443,5 @@ def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', 
     tmp.replace(html_path)
     wall = time.perf_counter() - t0
     progress(f'wrote {html_path} ({len(page) / 1e6:.1f} MB) in {wall:.0f} s')
-    return {'html': html_path, 'json': json_path, 'wall_s': wall}
+    return {'html': html_path, 'json': json_path, 'wall_s': wall,
+            'claims': claims.claim_sentences(results['claims'])}

@@ -164,6 +164,8 @@ def _cmd_report(args, progress):
     print(f"report: {out['html']}")
     print(f"results: {out['json']}")
     print(f"took {out['wall_s']:.0f} s")
+    for line in out.get('claims', ()):
+        print(line)
     return None
 
 

@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The paper's figures (Figs. 4-10, 14, 15) with matplotlib, over plain arrays.
+"""The paper's figures (Figs. 4-10, 13-15) with matplotlib, over plain arrays.
 
 matplotlib is imported inside the functions, so importing this module (or :mod:`snet_ros.viz`)
 costs nothing for the learner node. Figures are built as :class:`matplotlib.figure.Figure` objects
@@ -24,6 +24,7 @@ __all__ = [
     'save_figure', 'figure_png_bytes', 'rf_map_figure', 'mf_map_figure', 'flow_map_figure',
     'predictor_matrix_figure', 'rmse_maps_figure', 'rmse_boxplot_figure',
     'prediction_strip_figure', 'training_curves_figure', 'voronoi_segments',
+    'init_final_figure', 'rf_size_eccentricity_figure', 'flight_path_figure',
 ]
 
 
@@ -509,4 +510,134 @@ def training_curves_figure(history, title='Training curves'):
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle(title)
+    return fig
+
+
+def init_final_figure(start, final, kind='rf', shape=None, title='', **mf_axes):
+    """Draw the fields at initialisation beside the fitted ones (Figs. 6 and 7).
+
+    Parameters
+    ----------
+    start, final : ndarray
+        ``S`` of shape (n_sensors, Ns) with ``kind='rf'``; ``M`` of shape (n_actions, n_motors)
+        with ``kind='mf'``.
+    kind : {'rf', 'mf'}, default='rf'
+    shape : tuple
+        The retina ``(h, w)`` for ``'rf'``; the action grid ``(rows, cols)`` (or None) for
+        ``'mf'``.
+    title : str
+    **mf_axes
+        ``row_values``, ``col_values``, ``row_label``, ``col_label`` of :func:`mf_map_figure`.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
+    if kind not in ('rf', 'mf'):
+        msg = f"init_final_figure (kind): expected 'rf' or 'mf', got {kind!r}"
+        raise ValueError(msg)
+    start, final = np.asarray(start, dtype=np.float64), np.asarray(final, dtype=np.float64)
+    if start.shape != final.shape:
+        msg = (f'init_final_figure (start, final): shapes differ, {start.shape} and '
+               f'{final.shape}')
+        raise ValueError(msg)
+    fig = _new_figure((8.6, 4.6))
+    axes = fig.subplots(1, 2, squeeze=False)[0]
+    for ax, fields, label in ((axes[0], start, 'initialisation'), (axes[1], final, 'final')):
+        if kind == 'rf':
+            rf_map_figure(fields, shape, voronoi=label == 'final', title=label, ax=ax)
+        else:
+            mf_map_figure(fields, shape, title=label, ax=ax, **mf_axes)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def rf_size_eccentricity_figure(points, title='RF area against eccentricity'):
+    """Scatter of RF effective area against centroid distance from the retina centre.
+
+    Parameters
+    ----------
+    points : dict of str -> (distance, area)
+        Per label (e.g. protocol) the pooled distances (px) and areas (px) of the RFs; a
+        least-squares line is drawn through each set of 2 points or more.
+    title : str
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
+    if not points:
+        msg = 'rf_size_eccentricity_figure (points): expected at least one set'
+        raise ValueError(msg)
+    fig, ax = _axes(None, (4.8, 3.8))
+    for i, (label, (d, a)) in enumerate(points.items()):
+        d, a = np.asarray(d, dtype=np.float64), np.asarray(a, dtype=np.float64)
+        if d.shape != a.shape:
+            msg = (f'rf_size_eccentricity_figure (points[{label!r}]): distance and area differ '
+                   f'in shape, {d.shape} and {a.shape}')
+            raise ValueError(msg)
+        ax.plot(d, a, 'o', color=f'C{i}', ms=4, alpha=0.7, label=f'{label} ({d.size} RFs)')
+        if d.size >= 2 and np.ptp(d) > 0:
+            k, c = np.polyfit(d, a, 1)
+            xs = np.array([d.min(), d.max()])
+            ax.plot(xs, k * xs + c, '-', color=f'C{i}', lw=1.5)
+    ax.set_xlabel('centroid distance from retina centre (px)')
+    ax.set_ylabel('effective area (px)')
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(title, fontsize=10)
+    return fig
+
+
+def flight_path_figure(t_s, x, y, yaw, arrow_every_s=10.0, title='Flight path'):
+    """Draw the x/y track of a recording coloured by time, its yaw as arrows (Fig. 13).
+
+    Parameters
+    ----------
+    t_s, x, y, yaw : array-like of shape (n,)
+        Time (s), position (m; REP 103 world frame: x east, y north) and yaw (rad,
+        counter-clockwise from +x) of each pose, in time order.
+    arrow_every_s : float, default=10.0
+        One heading arrow per this many seconds.
+    title : str
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    """
+    from matplotlib.collections import LineCollection
+    t, x, y, yaw = (np.asarray(v, dtype=np.float64).ravel() for v in (t_s, x, y, yaw))
+    if not (t.size == x.size == y.size == yaw.size) or t.size < 2:
+        msg = (f'flight_path_figure: expected t_s, x, y and yaw of one length >= 2, got '
+               f'{t.size}, {x.size}, {y.size} and {yaw.size}')
+        raise ValueError(msg)
+    if not float(arrow_every_s) > 0:
+        msg = f'flight_path_figure (arrow_every_s): expected > 0, got {arrow_every_s!r}'
+        raise ValueError(msg)
+    fig, ax = _axes(None, (6.0, 5.2))
+    pts = np.stack([x, y], axis=1)
+    segs = np.stack([pts[:-1], pts[1:]], axis=1)
+    lc = LineCollection(segs, cmap='viridis', linewidths=2.0)
+    lc.set_array((t[:-1] + t[1:]) / 2.0)
+    ax.add_collection(lc)
+    fig.colorbar(lc, ax=ax, label='time (s)', shrink=0.85)
+    # Arrows at the poses nearest to every arrow_every_s seconds.
+    marks = np.arange(t[0], t[-1] + 1e-9, float(arrow_every_s))
+    idx = np.unique(np.clip(np.searchsorted(t, marks), 0, t.size - 1))
+    span = max(float(np.ptp(x)), float(np.ptp(y)), 1e-6)
+    ax.quiver(x[idx], y[idx], np.cos(yaw[idx]), np.sin(yaw[idx]), color='C3', angles='xy',
+              scale_units='xy', scale=1.0 / (0.05 * span), width=0.004,
+              label=f'yaw every {arrow_every_s:g} s')
+    ax.plot(x[0], y[0], 'o', color='k', ms=6, label='start')
+    ax.plot(x[-1], y[-1], 's', color='k', ms=6, label='end')
+    pad = 0.08 * span
+    ax.set_xlim(x.min() - pad, x.max() + pad)
+    ax.set_ylim(y.min() - pad, y.max() + pad)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x (m, east)')
+    ax.set_ylabel('y (m, north)')
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc='best')
+    ax.set_title(f'{title}\n({t[-1] - t[0]:.0f} s, {t.size} poses)', fontsize=10)
     return fig
