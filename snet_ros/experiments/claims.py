@@ -404,7 +404,8 @@ def _p(v):
 
 def _size(res):
     s = res['settings']
-    return (f"{s['runs']} runs, {s['n_per_action']['train']} triplets per action, "
+    return (f"{s['runs']} run{'s' if s['runs'] != 1 else ''}, "
+            f"{s['n_per_action']['train']} triplets per action, "
             f"max_iter {s['snet_max_iter']}")
 
 
