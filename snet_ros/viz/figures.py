@@ -541,11 +541,13 @@ def init_final_figure(start, final, kind='rf', shape=None, title='', **mf_axes):
         msg = (f'init_final_figure (start, final): shapes differ, {start.shape} and '
                f'{final.shape}')
         raise ValueError(msg)
-    fig = _new_figure((8.6, 4.6))
+    fig = _new_figure((8.6, 5.0))
     axes = fig.subplots(1, 2, squeeze=False)[0]
     for ax, fields, label in ((axes[0], start, 'initialisation'), (axes[1], final, 'final')):
         if kind == 'rf':
-            rf_map_figure(fields, shape, voronoi=label == 'final', title=label, ax=ax)
+            # A random start's centroids all sit near the centre: their ids would pile up.
+            rf_map_figure(fields, shape, voronoi=label == 'final', show_ids=label == 'final',
+                          title=label, ax=ax)
         else:
             mf_map_figure(fields, shape, title=label, ax=ax, **mf_axes)
     if title:
@@ -639,5 +641,5 @@ def flight_path_figure(t_s, x, y, yaw, arrow_every_s=10.0, title='Flight path'):
     ax.set_ylabel('y (m, north)')
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc='best')
-    ax.set_title(f'{title}\n({t[-1] - t[0]:.0f} s, {t.size} poses)', fontsize=10)
+    ax.set_title(f'{title}\n({t[-1] - t[0]:.0f} s, {t.size} poses drawn)', fontsize=10)
     return fig

@@ -7,6 +7,7 @@ browser loads every image.
 """
 
 import base64
+import html
 from html.parser import HTMLParser
 import json
 from pathlib import Path
@@ -18,7 +19,7 @@ import cv2
 import numpy as np
 import pytest
 
-from snet_ros.experiments import report
+from snet_ros.experiments import claims, report
 from snet_ros.experiments.tables import fmt_pm, fmt_rmse, tables_for
 from snet_ros.viz import figures, maps
 
@@ -99,6 +100,8 @@ def test_report_tables_are_those_made_from_results_json(tiny_report):
         if 'skipped' not in tiny_report['results'][key]:
             for t in tables_for(tiny_report['results'][key]):
                 expected[t.key] = [t.columns] + t.rows
+    t = claims.claims_table(tiny_report['results']['claims'])
+    expected[t.key] = [t.columns] + t.rows
     assert set(parsed) == set(expected)
     for key, rows in expected.items():
         assert parsed[key] == [[str(c) for c in r] for r in rows], key
@@ -266,6 +269,21 @@ def check_in_browser(html_path, tmp_path):
     assert img is not None and img.shape[:2] == (2400, 1280)
     assert img.std() > 5
     return shot
+
+
+def test_report_shows_the_claims_the_start_panels_and_the_flight_path(tiny_report):
+    page, res = tiny_report['html'], tiny_report['results']
+    c = res['claims']
+    for key in ('rf_size_eccentricity', 'rf_size_uniformity', 'mf_angular_grouping',
+                'border_error'):
+        assert html.escape(c[key]['sentence']) in page
+    for name in ('ExpXY', 'ExpRZ'):
+        assert f'Fig. 6 ({name}): receptive fields of run 0 at initialisation' in page
+        assert f'Fig. 7 ({name}): movement fields of run 0 at initialisation' in page
+    assert 'RF effective area against the distance' in page
+    track = res['drone']['track']
+    assert len(track['x']) >= 2 and 'Fig. 13: flight path of' in page
+    assert len(res['compare_rz']['runs'][1]['fields']['S']) == 9
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason='chromium not installed (scripts/setup.sh with '

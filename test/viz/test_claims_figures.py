@@ -52,7 +52,7 @@ def test_init_final_mf_figure_and_bad_input(tmp_path):
     _png(fig, tmp_path, 'mf_init_final')
     with pytest.raises(ValueError, match=r'init_final_figure \(start, final\): shapes differ'):
         figures.init_final_figure(M0, M1[:, :8], 'mf', (9, 9))
-    with pytest.raises(ValueError, match=r"init_final_figure \(kind\)"):
+    with pytest.raises(ValueError, match=r'init_final_figure \(kind\)'):
         figures.init_final_figure(M0, M1, 'pf', (9, 9))
 
 
