@@ -22,6 +22,7 @@ Each claim says whether it *holds at the run's size*: the direction the paper st
 test's ``p < ALPHA``. A claim that the size cannot show (too few runs for the test) does not
 hold at that size, and its sentence says why. The functions are pure (arrays in, numbers out);
 :func:`compare_claims` reads the results of :func:`snet_ros.experiments.compare.run_compare`.
+``python -m snet_ros.experiments.claims results.json`` measures them on stored results.
 """
 
 import math
@@ -38,7 +39,7 @@ from .tables import Table
 __all__ = ['ALPHA', 'effective_area', 'mass_area', 'rf_eccentricity', 'rf_size_eccentricity',
            'rf_size_cv', 'rf_size_uniformity', 'weighted_spread', 'mf_spread', 'mf_grouping',
            'border_mask', 'border_error', 'run_fields', 'compare_claims', 'claims_table',
-           'claim_sentences']
+           'claim_sentences', 'main']
 
 #: Level of every claim's test.
 ALPHA = 0.05
@@ -576,3 +577,47 @@ def claims_table(claims):
                  ['statistic', 'measure', 'value', 'paper', 'p', 'holds'], rows,
                  note=f'Tests at level {claims["alpha"]:g}; sizes: {size}. "holds" is the '
                       'verdict of the claim the row belongs to.')
+
+
+def main(argv=None):
+    """``python -m snet_ros.experiments.claims``: the claims of stored results, printed.
+
+    Either one ``results.json`` of ``snet-experiment report`` or the two ``--json`` files of
+    ``snet-experiment compare --protocol xy`` and ``--protocol rz``.
+    """
+    import argparse
+    import json
+    parser = argparse.ArgumentParser(
+        prog='python -m snet_ros.experiments.claims',
+        description="The paper's qualitative claims measured on stored compare results.")
+    parser.add_argument('results', nargs='+', metavar='JSON',
+                        help="a report's results.json, or the xy and the rz compare JSON")
+    parser.add_argument('--shuffles', type=int, default=999,
+                        help='shuffles of the MF permutation test (default 999)')
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--json', metavar='OUT', help='also write the claims as JSON')
+    args = parser.parse_args(argv)
+    from pathlib import Path
+    loaded = [json.loads(Path(path).read_text(encoding='utf-8')) for path in args.results]
+    if len(loaded) == 1 and 'compare_xy' in loaded[0]:
+        res = {'xy': loaded[0]['compare_xy'], 'rz': loaded[0]['compare_rz']}
+    else:
+        res = {r.get('settings', {}).get('protocol'): r for r in loaded}
+    if set(res) != {'xy', 'rz'} or len(loaded) > 2:
+        parser.error('expected a report results.json or one xy and one rz compare JSON')
+    out = compare_claims(res['xy'], res['rz'], n_shuffles=args.shuffles,
+                         random_state=args.seed)
+    print(claims_table(out).to_text())
+    print()
+    for line in claim_sentences(out):
+        print(line)
+    if args.json:
+        path = Path(args.json)
+        tmp = path.with_name(path.name + '.tmp')
+        tmp.write_text(json.dumps(out, indent=1))
+        tmp.replace(path)
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -246,3 +246,20 @@ def test_claims_fall_back_to_run_0_of_older_results(quick_compare):
     c = claims.compare_claims(old['xy'], old['rz'], n_shuffles=49)
     assert c['rf_size_eccentricity']['rz']['n_rfs'] >= 1
     assert c['border_error']['xy']['SNet']['ratio_runs'] == []
+
+
+def test_claims_command_reads_two_compare_files(quick_compare, tmp_path, capsys):
+    import json
+    paths = []
+    for p in ('rz', 'xy'):
+        paths.append(tmp_path / f'{p}.json')
+        paths[-1].write_text(json.dumps(quick_compare[p]))
+    assert claims.main([str(v) for v in paths] + ['--shuffles', '49', '--json',
+                                                   str(tmp_path / 'claims.json')]) == 0
+    out = capsys.readouterr().out
+    stored = json.loads((tmp_path / 'claims.json').read_text())
+    assert stored['mf_angular_grouping']['angle']['n_shuffles'] == 49
+    for line in claims.claim_sentences(stored):
+        assert line in out
+    with pytest.raises(SystemExit):
+        claims.main([str(paths[0])])
