@@ -129,11 +129,11 @@ def rf_eccentricity(S, retina_shape):
     return np.hypot(cent[:, 0] - (h - 1) / 2.0, cent[:, 1] - (w - 1) / 2.0)
 
 
-def _used_areas(S, retina_shape=None, rtol=1e-3):
-    """Effective areas (and eccentricities with ``retina_shape``) of the non-empty RFs."""
+def _used_areas(S, retina_shape=None, rtol=1e-3, measure=effective_area):
+    """Areas (and eccentricities with ``retina_shape``) of the non-empty RFs."""
     S = _fields(S, 'rf size')
     used = maps.used_rfs(S, rtol=rtol)
-    area = effective_area(S)[used]
+    area = measure(S)[used]
     if retina_shape is None:
         return area
     return area, rf_eccentricity(S, retina_shape)[used]
@@ -157,22 +157,27 @@ def rf_size_eccentricity(S_runs, retina_shape, rtol=1e-3):
         ``n_rfs`` (pooled), ``spearman_rho`` and ``p_value`` (one-sided, ``rho > 0``; None
         when fewer than 3 RFs or a constant variable), ``slope`` (area pixels per pixel of
         eccentricity, least squares) and ``intercept``, ``rho_runs`` (each run's rho, None where
-        undefined), ``area`` and ``distance`` (pooled lists).
+        undefined), ``area`` and ``distance`` (pooled lists); ``mass_rho`` and ``mass_p``: the
+        same test with the pixels carrying 90% of the weight (:func:`mass_area`) as the area,
+        a check that the verdict does not hang on the definition.
     """
-    areas, dists, rho_runs = [], [], []
+    areas, dists, rho_runs, mass = [], [], [], []
     for S in S_runs:
         a, d = _used_areas(S, retina_shape, rtol)
         areas.append(a)
         dists.append(d)
         rho_runs.append(_spearman(d, a)[0])
+        mass.append(_used_areas(S, None, rtol, mass_area))
     a = np.concatenate(areas) if areas else np.zeros(0)
     d = np.concatenate(dists) if dists else np.zeros(0)
     rho, p = _spearman(d, a)
+    mass_rho, mass_p = _spearman(d, np.concatenate(mass) if mass else np.zeros(0))
     slope = intercept = None
     if a.size >= 2 and np.ptp(d) > 0:
         slope, intercept = (float(v) for v in np.polyfit(d, a, 1))
     return {'n_rfs': int(a.size), 'spearman_rho': rho, 'p_value': p, 'slope': slope,
-            'intercept': intercept, 'rho_runs': rho_runs,
+            'intercept': intercept, 'rho_runs': rho_runs, 'mass_rho': mass_rho,
+            'mass_p': mass_p,
             'area': [round(float(v), 3) for v in a], 'distance': [round(float(v), 3) for v in d]}
 
 
@@ -457,7 +462,9 @@ def compare_claims(compare_xy, compare_rz, n_shuffles=999, random_state=0, alpha
                      f"({out['size']['rz']}): under ExpRZ the RF area rises with the distance "
                      f"from the centre with Spearman rho {_fmt(rz['spearman_rho'], '.2f')} "
                      f"(p {_p(rz['p_value'])}, {rz['n_rfs']} RFs), slope "
-                     f"{_fmt(rz['slope'], '.2f')} px of area per px of distance; ExpXY for "
+                     f"{_fmt(rz['slope'], '.2f')} px of area per px of distance (with the "
+                     f"pixels carrying 90% of the weight as the area: rho "
+                     f"{_fmt(rz['mass_rho'], '.2f')}, p {_p(rz['mass_p'])}); ExpXY for "
                      f"contrast: rho {_fmt(ecc['xy']['spearman_rho'], '.2f')} "
                      f"(p {_p(ecc['xy']['p_value'])}).")}
 

@@ -77,6 +77,9 @@ def test_rf_size_grows_with_eccentricity_on_a_foveated_partition():
     assert out['p_value'] < 1e-3
     assert out['slope'] > 0
     assert all(rho > 0.5 for rho in out['rho_runs'])
+    # Equal weights: the 90% mass area ranks the RFs as the effective area does.
+    assert out['mass_rho'] == pytest.approx(out['spearman_rho'], abs=0.1)
+    assert out['mass_p'] < 1e-3
 
 
 def test_rf_size_against_eccentricity_is_undefined_when_all_areas_are_equal():
