@@ -6,6 +6,10 @@
 writes ``results.json`` and renders ``report.html`` from those results alone
 (:func:`render_html`): tables from :mod:`snet_ros.experiments.tables`, figures from
 :mod:`snet_ros.viz` embedded as base64 PNG data URIs, no external resources.
+
+``results['claims']`` holds the paper's qualitative claims measured on the compare runs of both
+protocols (:func:`snet_ros.experiments.claims.compare_claims`), and the drone result the flight
+path of its recording (``track``, :func:`snet_ros.experiments.flight.flight_track`, Fig. 13).
 """
 
 import base64
@@ -49,9 +53,7 @@ def run_all(quick=False, runs=None, seed=0, environment='texture', recording=Non
     """Run every experiment; return the results dict that the report is made from.
 
     ``plan`` (like :data:`QUICK_REPORT`) overrides the sizes; a failing drone experiment (no
-    recording) is recorded as ``{'skipped': reason}``. ``results['claims']`` holds the paper's
-    qualitative claims measured on the compare runs (:func:`claims.compare_claims`), and the
-    drone result its recording's flight path (``track``, :func:`flight.flight_track`).
+    recording) is recorded as ``{'skipped': reason}``.
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     if plan is None:
