@@ -18,7 +18,7 @@ import numpy as np
 
 from .errors import ModelFileError
 
-__all__ = ['save_npz_atomic', 'load_npz', 'write_bytes_atomic']
+__all__ = ['save_npz_atomic', 'load_npz', 'read_kind', 'write_bytes_atomic']
 
 _META_KEY = '__meta__'
 
@@ -121,3 +121,26 @@ def load_npz(path, *, kind, version):
                f'(this snet_ros reads version {version})')
         raise ModelFileError(msg)
     return arrays, meta
+
+
+def read_kind(path):
+    """The ``kind`` a file written by :func:`save_npz_atomic` declares (None if it has none).
+
+    Raises
+    ------
+    ModelFileError
+        If the file is missing or not a readable npz.
+    """
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        msg = f'{path}: no such file'
+        raise ModelFileError(msg)
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if _META_KEY not in npz.files:
+                return None
+            raw = npz[_META_KEY]
+        return json.loads(raw.tobytes().decode('utf-8')).get('kind')
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, UnicodeDecodeError) as err:
+        msg = f'{path}: not a readable npz file ({err})'
+        raise ModelFileError(msg) from err

@@ -8,7 +8,7 @@ import numpy as np
 
 from .validation import check_random_state
 
-__all__ = ['MIN_TRIPLETS_TO_SPLIT', 'Split', 'split_blocks']
+__all__ = ['MIN_TRIPLETS_TO_SPLIT', 'Split', 'split_blocks', 'split_overlapping']
 
 MIN_TRIPLETS_TO_SPLIT = 10
 
@@ -101,3 +101,55 @@ def split_blocks(n, n_blocks=10, val_fraction=0.1, test_fraction=0.2, random_sta
     note = (f'{k} contiguous blocks: {k - n_test - n_val} train, {n_val} val, {n_test} test '
             f'(seeded permutation); {purged.size} boundary triplets purged')
     return Split(cat[0], cat[1], cat[2], purged, [str(v) for v in labels], note)
+
+
+def split_overlapping(start_ns, stamps_ns, on_chain, n_blocks=10, val_fraction=0.1,
+                      test_fraction=0.2, random_state=0):
+    """Split overlapping pairs leak-free, testing on the non-overlapping chain pairs only.
+
+    The chain pairs (``on_chain``, in time order) are split by :func:`split_blocks` exactly
+    as a non-overlapping recording would be, so the test set is the non-overlapping run's test
+    set and test numbers stay comparable. Each maximal run of consecutive chain pairs that
+    landed in one set spans a time interval, from the first pair's ``i0`` to the last pair's
+    ``i1``; a training or validation pair (overlapping or not) belongs to its set if both of
+    its frames lie inside one interval of that set. Every other pair is purged, so no pair
+    straddles a block boundary and no frame is in two sets (the purged first chain pair of a
+    block keeps the intervals of neighbouring sets apart).
+
+    Parameters
+    ----------
+    start_ns, stamps_ns : array-like of int of shape (n,)
+        Times of ``i0`` and ``i1`` of every pair, pairs in order of ``stamps_ns``.
+    on_chain : array-like of bool of shape (n,)
+    n_blocks, val_fraction, test_fraction, random_state
+        See :func:`split_blocks` (applied to the chain pairs).
+
+    Returns
+    -------
+    Split
+        Indices into all ``n`` pairs.
+    """
+    t0 = np.asarray(start_ns, dtype=np.int64)
+    t1 = np.asarray(stamps_ns, dtype=np.int64)
+    chain = np.flatnonzero(np.asarray(on_chain, dtype=bool))
+    base = split_blocks(chain.size, n_blocks, val_fraction, test_fraction, random_state)
+    n = t0.size
+    taken = np.zeros(n, dtype=bool)
+    sets = {}
+    for name in ('train', 'val'):
+        pos = getattr(base, name)
+        member = np.zeros(n, dtype=bool)
+        if pos.size:
+            cuts = np.flatnonzero(np.diff(pos) != 1) + 1
+            for run in np.split(pos, cuts):
+                lo, hi = t0[chain[run[0]]], t1[chain[run[-1]]]
+                member |= (t0 >= lo) & (t1 <= hi)
+        sets[name] = np.flatnonzero(member & ~taken)
+        taken |= member
+    test = chain[base.test]
+    taken[test] = True
+    purged = np.flatnonzero(~taken)
+    note = (f'{base.note}, on the {chain.size} non-overlapping pairs; {n - chain.size} '
+            f'overlapping pairs added to train / val inside their blocks; test keeps only '
+            f'non-overlapping pairs; {purged.size} pairs purged in all')
+    return Split(sets['train'], sets['val'], test, purged, base.blocks, note)

@@ -33,6 +33,12 @@ class Triplets:
         The continuous move behind each id (e.g. ``(dx, dy)`` or ``(dx, dy, dz, dyaw)``).
     stamps_ns : ndarray of int64 of shape (n,), optional
         Time of ``i1`` in integer nanoseconds.
+    start_ns : ndarray of int64 of shape (n,), optional
+        Time of ``i0`` in integer nanoseconds.
+    on_chain : ndarray of bool of shape (n,), optional
+        With overlapping pairs: True for the pairs of the non-overlapping chain (each starts
+        where the previous one ended), False for the extra ones
+        (:class:`~snet_ros.io.pairing.FramePairer` ``overlap``).
     """
 
     I0: np.ndarray
@@ -42,6 +48,8 @@ class Triplets:
     n_actions: int
     motion: np.ndarray = None
     stamps_ns: np.ndarray = None
+    start_ns: np.ndarray = None
+    on_chain: np.ndarray = None
 
     def __post_init__(self):
         self.retina_shape = tuple(int(v) for v in self.retina_shape)
@@ -55,11 +63,15 @@ class Triplets:
             if self.motion.ndim != 2 or self.motion.shape[0] != n:
                 msg = f'Triplets (motion): expected shape ({n}, k), got {self.motion.shape}'
                 raise ValueError(msg)
-        if self.stamps_ns is not None:
-            self.stamps_ns = np.asarray(self.stamps_ns, dtype=np.int64)
-            if self.stamps_ns.shape != (n,):
-                msg = f'Triplets (stamps_ns): expected shape ({n},), got {self.stamps_ns.shape}'
-                raise ValueError(msg)
+        for name, dtype in (('stamps_ns', np.int64), ('start_ns', np.int64),
+                            ('on_chain', bool)):
+            value = getattr(self, name)
+            if value is not None:
+                value = np.asarray(value, dtype=dtype)
+                if value.shape != (n,):
+                    msg = f'Triplets ({name}): expected shape ({n},), got {value.shape}'
+                    raise ValueError(msg)
+                setattr(self, name, value)
 
     def __len__(self):
         return len(self.actions)
@@ -68,8 +80,8 @@ class Triplets:
         """Return the triplets at ``index`` (an int array or boolean mask)."""
         return Triplets(self.I0[index], self.I1[index], self.actions[index], self.retina_shape,
                         self.n_actions,
-                        None if self.motion is None else self.motion[index],
-                        None if self.stamps_ns is None else self.stamps_ns[index])
+                        *(None if v is None else v[index] for v in (
+                            self.motion, self.stamps_ns, self.start_ns, self.on_chain)))
 
     def as_fit_args(self):
         """``(I0, I1, actions)``, ready for ``estimator.fit(*t.as_fit_args())``."""
@@ -81,8 +93,9 @@ class Triplets:
                   'actions': self.actions}
         if self.motion is not None:
             arrays['motion'] = self.motion
-        if self.stamps_ns is not None:
-            arrays['stamps_ns'] = self.stamps_ns
+        for name in ('stamps_ns', 'start_ns', 'on_chain'):
+            if getattr(self, name) is not None:
+                arrays[name] = getattr(self, name)
         config = {'retina_shape': list(self.retina_shape), 'n_actions': self.n_actions}
         save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=config, extra=extra)
 
@@ -92,4 +105,5 @@ class Triplets:
         arrays, meta = load_npz(path, kind=_KIND, version=_VERSION)
         cfg = meta['config']
         return cls(arrays['I0'], arrays['I1'], arrays['actions'], tuple(cfg['retina_shape']),
-                   cfg['n_actions'], arrays.get('motion'), arrays.get('stamps_ns'))
+                   cfg['n_actions'], arrays.get('motion'), arrays.get('stamps_ns'),
+                   arrays.get('start_ns'), arrays.get('on_chain'))

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Subsample a frame stream to pairs of frames about ``dt`` apart, one frame at a time."""
 
+from collections import deque
 from dataclasses import asdict, dataclass
 import logging
 
@@ -74,13 +75,22 @@ class FramePairer:
         Raise :class:`TimeOrderError` when time goes backwards or repeats (after resetting,
         so the pairer stays usable). Otherwise the event is only counted in :attr:`stats`
         and logged at debug level: a node must never crash on a bad stamp.
+    overlap : bool, default=False
+        Pair *every* frame with the first frame at least ``dt - tol`` after it (dropped if
+        that one is more than ``g * dt`` after it), instead of only the kept ones: a 10 fps
+        stream at ``dt = 0.5`` gives 5x the pairs at the same ``dt``. Pairs then overlap in
+        time, and :meth:`push` returns 5-tuples whose last element says whether the pair is
+        on the *chain*: the pairs the non-overlapping pairer would have emitted (from the
+        first frame, each chain pair starts where the previous one ended; after a gap or a
+        reset the chain restarts at the new frame), so a test set can keep exactly those.
 
     Attributes
     ----------
     stats : PairerStats
     """
 
-    def __init__(self, dt_s=0.5, tolerance_s=None, max_gap_factor=2.0, strict=False):
+    def __init__(self, dt_s=0.5, tolerance_s=None, max_gap_factor=2.0, strict=False,
+                 overlap=False):
         dt_s = float(dt_s)
         if not dt_s > 0.0:
             msg = f'FramePairer (dt_s): must be > 0, got {dt_s!r}'
@@ -96,6 +106,7 @@ class FramePairer:
         self.tolerance_s = tol
         self.max_gap_factor = float(max_gap_factor)
         self.strict = strict
+        self.overlap = bool(overlap)
         self._min_ns = int(round((dt_s - tol) * 1e9))
         self._max_ns = int(round(self.max_gap_factor * dt_s * 1e9))
         self.stats = PairerStats()
@@ -106,10 +117,18 @@ class FramePairer:
         self._kept_t = None
         self._kept_frame = None
         self._last_t = None
+        self._open = deque()    # overlap mode: frames waiting for their partner, in time order
 
     @property
     def last_kept_ns(self):
         """Time of the frame the next pair will start from, or None after a reset."""
+        return self._kept_t
+
+    @property
+    def oldest_needed_ns(self):
+        """Time of the oldest frame a future pair may start from (None after a reset)."""
+        if self.overlap and self._open:
+            return min(self._open[0][0], self._kept_t)
         return self._kept_t
 
     def keeps(self, t_ns):
@@ -118,7 +137,7 @@ class FramePairer:
         Lets a caller do expensive work (e.g. resizing) only for frames that will be kept.
         """
         t = int(t_ns)
-        if self._kept_t is None or self._last_t is None or t <= self._last_t:
+        if self.overlap or self._kept_t is None or self._last_t is None or t <= self._last_t:
             return True
         return t - self._kept_t >= self._min_ns
 
@@ -135,6 +154,7 @@ class FramePairer:
         Returns
         -------
         pairs : list of tuple ``(t0_ns, frame0, t1_ns, frame1)``
+            With ``overlap``: any number of ``(t0_ns, frame0, t1_ns, frame1, on_chain)``.
 
         Raises
         ------
@@ -162,6 +182,8 @@ class FramePairer:
         if self._kept_t is None:
             self._start(t, frame)
             return []
+        if self.overlap:
+            return self._push_overlap(t, frame)
         elapsed = t - self._kept_t
         if elapsed < self._min_ns:
             return []
@@ -175,6 +197,33 @@ class FramePairer:
         self.stats.n_pairs += 1
         return [pair]
 
+    def _push_overlap(self, t, frame):
+        """Pair the waiting frames that ``t`` completes; ``t`` then waits for its own partner.
+
+        The chain frame (``_kept_t``) is among the waiting ones, so the chain pairs are found
+        by the same rule as in the non-overlapping mode, at the same frames.
+        """
+        pairs = []
+        while self._open and t - self._open[0][0] >= self._min_ns:
+            t0, f0 = self._open.popleft()
+            on_chain = t0 == self._kept_t
+            if t - t0 > self._max_ns:
+                if on_chain:      # the chain restarts at this frame, as after a gap
+                    self.stats.n_gaps += 1
+                    self._kept_t, self._kept_frame = t, frame
+                    self.stats.n_kept += 1
+                continue
+            if on_chain:
+                self._kept_t, self._kept_frame = t, frame
+                self.stats.n_kept += 1
+            self.stats.n_pairs += 1
+            pairs.append((t0, f0, t, frame, on_chain))
+        self._open.append((t, frame))
+        return pairs
+
     def _start(self, t, frame):
         self._kept_t, self._kept_frame, self._last_t = t, frame, t
         self.stats.n_kept += 1
+        self._open.clear()
+        if self.overlap:
+            self._open.append((t, frame))

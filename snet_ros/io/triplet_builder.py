@@ -44,6 +44,11 @@ class TripletRecord(NamedTuple):
         The continuous move ``(dx, dy, dz, dyaw)`` behind ``q``.
     t1_ns : int
         Time of ``i1``.
+    t0_ns : int or None
+        Time of ``i0``.
+    on_chain : bool
+        False for the extra pairs of ``overlap=True`` (see
+        :class:`~snet_ros.io.pairing.FramePairer`); True otherwise.
     """
 
     i0: np.ndarray
@@ -51,6 +56,8 @@ class TripletRecord(NamedTuple):
     action: int
     motion: np.ndarray
     t1_ns: int
+    t0_ns: int = None
+    on_chain: bool = True
 
 
 @dataclass
@@ -146,6 +153,10 @@ class TripletBuilder:
     strict : bool, default=False
         Raise :class:`StreamError` subclasses (bad image, bad pose, time order) instead of
         counting and dropping the sample. A node should keep the default.
+    overlap : bool, default=False
+        Pair every frame with the frame ``dt`` later (overlapping pairs, about
+        ``dt x frame rate`` times as many), see :class:`~snet_ros.io.pairing.FramePairer`;
+        each record says whether it is on the non-overlapping chain.
 
     Attributes
     ----------
@@ -156,7 +167,7 @@ class TripletBuilder:
     def __init__(self, retina_shape=(15, 15), dt_s=0.5, n_bins=4, warmup=100, frame='world',
                  tolerance_s=None, max_gap_factor=2.0, interpolation='area',
                  max_pose_gap_s=0.5, pose_buffer=2000, max_pending=64, unknown='new',
-                 quantiser=None, random_state=0, strict=False):
+                 quantiser=None, random_state=0, strict=False, overlap=False):
         if frame not in ('world', 'body'):
             msg = f"TripletBuilder (frame): expected 'world' or 'body', got {frame!r}"
             raise ValueError(msg)
@@ -180,12 +191,13 @@ class TripletBuilder:
         self.random_state = random_state
         self.strict = strict
         self.quantiser_ = quantiser
-        self.pairer = FramePairer(dt_s, tolerance_s, max_gap_factor, strict=strict)
+        self.pairer = FramePairer(dt_s, tolerance_s, max_gap_factor, strict=strict,
+                                  overlap=overlap)
         gap = None if max_pose_gap_s is None else int(round(float(max_pose_gap_s) * 1e9))
         self.poses = PoseTrack(pose_buffer, gap, strict=strict)
         self._trim_poses = pose_buffer is not None
         self._stats = BuilderStats()
-        self._pending = deque()  # pairs waiting for poses: (t0, r0, t1, r1)
+        self._pending = deque()  # pairs waiting for poses: (t0, r0, t1, r1[, on_chain])
         self._warm = []  # warm-up records without action ids: (r0, r1, motion, t1)
 
     @property
@@ -272,7 +284,8 @@ class TripletBuilder:
         records = []
         span = self.poses.span_ns
         while self._pending:
-            t0, r0, t1, r1 = self._pending[0]
+            t0, r0, t1, r1 = self._pending[0][:4]
+            chain = self._pending[0][4] if len(self._pending[0]) > 4 else True
             if span is None or t1 > span[1]:
                 if len(self._pending) <= self.max_pending:
                     break  # the poses after t1 have not arrived yet
@@ -284,17 +297,17 @@ class TripletBuilder:
             if p0 is None or p1 is None:
                 self._stats.n_no_pose += 1
                 continue
-            records.extend(self._emit(r0, r1, motion_delta(p0, p1, self.frame), t1))
+            records.extend(self._emit(r0, r1, motion_delta(p0, p1, self.frame), t1, t0, chain))
         if self._trim_poses:
-            keep = [t for t in (self.pairer.last_kept_ns,) if t is not None]
+            keep = [t for t in (self.pairer.oldest_needed_ns,) if t is not None]
             keep += [self._pending[0][0]] if self._pending else []
             if keep:
                 self.poses.discard_before(min(keep))
         return records
 
-    def _emit(self, r0, r1, motion, t1):
+    def _emit(self, r0, r1, motion, t1, t0=None, chain=True):
         if self.quantiser_ is None:
-            self._warm.append((r0, r1, motion, t1))
+            self._warm.append((r0, r1, motion, t1, t0, chain))
             if self.warmup is not None and len(self._warm) >= self.warmup:
                 return self._fit_warmup()
             return []
@@ -305,15 +318,15 @@ class TripletBuilder:
             self._stats.n_unknown_actions += 1
             return []
         self._stats.n_triplets += 1
-        return [TripletRecord(r0, r1, q, motion, t1)]
+        return [TripletRecord(r0, r1, q, motion, t1, t0, chain)]
 
     def _fit_warmup(self):
         motions = np.stack([w[2] for w in self._warm])
         self.quantiser_ = MotionQuantiser(self.n_bins, self.random_state,
                                           unknown=self.unknown).fit(motions)
         ids = self.quantiser_.encode(motions)
-        records = [TripletRecord(r0, r1, int(q), m, t1)
-                   for (r0, r1, m, t1), q in zip(self._warm, ids)]
+        records = [TripletRecord(r0, r1, int(q), m, t1, t0, chain)
+                   for (r0, r1, m, t1, t0, chain), q in zip(self._warm, ids)]
         self._warm = []
         self._stats.n_triplets += len(records)
         _logger.info('quantiser fitted on %d pairs: bins per axis %s, %d actions',
@@ -350,7 +363,8 @@ def build_triplets(images, poses, retina_shape=(15, 15), dt_s=0.5, n_bins=4, fra
     Returns
     -------
     triplets : Triplets
-        With ``motion`` (n, 4) and ``stamps_ns`` (times of ``i1``).
+        With ``motion`` (n, 4), ``stamps_ns`` (times of ``i1``), ``start_ns`` (times of
+        ``i0``) and ``on_chain`` (all True unless ``overlap=True`` is passed).
     quantiser : MotionQuantiser
     stats : BuilderStats
         Only if ``return_stats``.
@@ -382,7 +396,9 @@ def build_triplets(images, poses, retina_shape=(15, 15), dt_s=0.5, n_bins=4, fra
                         np.array([r.action for r in records], dtype=np.int64),
                         builder.retina_shape, q.n_actions_,
                         np.stack([r.motion for r in records]),
-                        np.array([r.t1_ns for r in records], dtype=np.int64))
+                        np.array([r.t1_ns for r in records], dtype=np.int64),
+                        np.array([r.t0_ns for r in records], dtype=np.int64),
+                        np.array([r.on_chain for r in records], dtype=bool))
     _logger.info('build_triplets: %d triplets, %d actions; %s', len(triplets), q.n_actions_,
                  stats.as_dict())
     return (triplets, q, stats) if return_stats else (triplets, q)

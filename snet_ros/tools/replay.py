@@ -84,6 +84,10 @@ def build_parser():
     tri.add_argument('--bins', type=int, default=4, help='k-means bins per motion axis (4)')
     tri.add_argument('--frame', choices=('world', 'body'), default='world',
                      help='frame of (dx, dy) (world)')
+    tri.add_argument('--pairs', choices=('overlap', 'chain'), default='overlap',
+                     help='overlap: pair every frame with the frame dt later (about dt x fps '
+                     'times the triplets; the test set keeps the non-overlapping ones); chain: '
+                     'only non-overlapping pairs (overlap)')
     tri.add_argument('--interpolation', choices=('area', 'bilinear'), default='area',
                      help="resizing to the retina (area: the collector's anti-aliased "
                      "default; bilinear: the paper's literal choice)")
@@ -91,6 +95,11 @@ def build_parser():
     fit.add_argument('--sensors', type=int, nargs='+', default=[9, 16], metavar='K',
                      help='SNet receptive field counts (9 16)')
     fit.add_argument('--motors', type=int, default=9, help='SNet movement fields (9)')
+    fit.add_argument('--forms', nargs='+', choices=('paper', 'residual'),
+                     default=['paper', 'residual'],
+                     help="SNet forms to fit and choose among by validation RMSE: paper "
+                     "(i1' = S^T P S i0) and residual (i1' = i0 + S^T (P - Q) S i0) "
+                     '(both)')
     fit.add_argument('--hidden', type=int, default=9, help='hidden units of the NNets (9)')
     fit.add_argument('--max-iter', type=int, default=None,
                      help='iteration cap of SNet and the tanh NNet (default: their own)')
@@ -243,7 +252,8 @@ def load_triplets(opts, progress=None):
                     frames, poses, retina_shape=retina, dt_s=opts.dt, n_bins=opts.bins,
                     frame=opts.frame, random_state=opts.seed, return_stats=True,
                     tolerance_s=tol_s, max_gap_factor=gap_factor,
-                    interpolation=opts.interpolation)
+                    interpolation=opts.interpolation,
+                    overlap=getattr(opts, 'pairs', 'chain') == 'overlap')
             except StreamError as err:
                 if 'no triplets could be built' not in str(err):
                     raise
@@ -288,12 +298,11 @@ def _stats_from_message(err):
 
 def _make_models(opts, n_actions, retina):
     from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, TanhNNet
-    from snet_ros.core.model import SNet
+    from snet_ros.core.selection import make_candidates
     cap = {} if opts.max_iter is None else {'max_iter': opts.max_iter}
-    models = {}
-    for k in dict.fromkeys(opts.sensors):
-        models[f'snet_{k}'] = SNet(n_sensors=k, n_motors=opts.motors, n_actions=n_actions,
-                                   retina_shape=retina, random_state=opts.seed, **cap)
+    models = make_candidates(opts.sensors, opts.motors, n_actions=n_actions, retina_shape=retina,
+                             random_state=opts.seed, max_iter=opts.max_iter,
+                             forms=getattr(opts, 'forms', ('paper', 'residual')))
     if not opts.no_baselines:
         models['linear_nnet'] = LinearNNet(n_hidden=opts.hidden, n_actions=n_actions)
         models['tanh_nnet'] = TanhNNet(n_hidden=opts.hidden, n_actions=n_actions,
@@ -303,8 +312,15 @@ def _make_models(opts, n_actions, retina):
     return models
 
 
-def fit_models(triplets, split, opts, progress=None):
+def _is_snet(name):
+    return name.startswith(('snet_', 'residual_'))
+
+
+def fit_models(triplets, split, opts, progress=None, action_motion=None):
     """Fit every model on ``split.train`` (early stopping on ``split.val``); score all sets.
+
+    ``action_motion`` (n_actions, k), the move behind each id (the quantiser's centres), feeds
+    the residual SNets' movement fields; if None it is the mean move of each id's triplets.
 
     Returns
     -------
@@ -314,32 +330,33 @@ def fit_models(triplets, split, opts, progress=None):
         Per model: ``train_rmse``, ``val_rmse``, ``test_rmse`` (None for an empty set),
         ``fit_time_s``, ``n_iter``, ``parameter_counts``, ``warnings`` (or ``error``).
     """
+    from snet_ros.core.residual import action_motion_from
+    from snet_ros.core.selection import fit_candidates
     progress = progress or (lambda text: None)
     sets = {name: triplets.subset(idx) for name, idx in
             (('train', split.train), ('val', split.val), ('test', split.test)) if idx.size}
     val = sets['val'].as_fit_args() if 'val' in sets else None
+    if action_motion is None and triplets.motion is not None:
+        action_motion = action_motion_from(triplets.motion, triplets.actions,
+                                           triplets.n_actions)
+    test = sets['test'].as_fit_args() if 'test' in sets else None
     fitted, results = {}, {}
     for name, model in _make_models(opts, triplets.n_actions, triplets.retina_shape).items():
-        start = time.perf_counter()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter('always')
-            try:
-                model.fit(*sets['train'].as_fit_args(), validation=val)
-            except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
-                results[name] = {'error': ' '.join(str(err).split())}
-                progress(f'{name}: fit failed: {results[name]["error"]}')
-                continue
-        res = {'fit_time_s': round(time.perf_counter() - start, 3),
-               'n_iter': int(getattr(model, 'n_iter_', 0))}
-        for set_name in ('train', 'val', 'test'):
-            data = sets.get(set_name)
-            res[f'{set_name}_rmse'] = None if data is None else model.rmse(*data.as_fit_args())
+        one, res = fit_candidates({name: model}, sets['train'].as_fit_args(), val,
+                                  action_motion=action_motion, evaluate={'test': test})
+        res = res[name]
+        if 'error' in res:
+            results[name] = res
+            progress(f'{name}: fit failed: {res["error"]}')
+            continue
+        if not _is_snet(name):
+            res.pop('form', None)
+            res.pop('best_iter', None)
         res['parameter_counts'] = model.parameter_counts()
-        res['warnings'] = sorted({' '.join(str(w.message).split()) for w in caught})
         results[name], fitted[name] = res, model
-        test = res['test_rmse']
+        test_rmse = res['test_rmse']
         progress(f'{name}: train RMSE {res["train_rmse"]:.4f}, test RMSE '
-                 f'{"n/a" if test is None else format(test, ".4f")} '
+                 f'{"n/a" if test_rmse is None else format(test_rmse, ".4f")} '
                  f'({res["n_iter"]} iterations, {res["fit_time_s"]:.1f} s)')
     return fitted, results
 
@@ -354,10 +371,14 @@ def _quantiser_bytes(quantiser, folder):
 
 
 def load_replay_model(path):
-    """Read a replay ``model.npz``: return ``(SNet, MotionQuantiser, user extra dict)``."""
-    from snet_ros.core.model import SNet
+    """Read a replay ``model.npz``: return ``(model, MotionQuantiser, user extra dict)``.
+
+    The model is an :class:`~snet_ros.core.model.SNet` or a
+    :class:`~snet_ros.core.residual.ResidualSNet`, whichever validation chose.
+    """
+    from snet_ros.core.selection import load_model
     from snet_ros.io.quantiser import MotionQuantiser
-    model, arrays, extra = SNet.load(path, with_extras=True)
+    model, arrays, extra = load_model(path, with_extras=True)
     raw = arrays.get('quantiser_npz')
     if raw is None:
         msg = f'{path}: has no embedded quantiser (not written by replay)'
@@ -386,21 +407,23 @@ def _write_outputs(folder, triplets, quantiser, split, models, results, report):
     triplets.save(folder / 'triplets.npz', extra={'split': split.as_dict()})
     np.savez(folder / 'split.npz', train=split.train, val=split.val, test=split.test,
              purged=split.purged)
-    snets = {name: m for name, m in models.items() if name.startswith('snet_')}
-    key = 'val_rmse' if len(split.val) else 'train_rmse'
-    best = min(snets, key=lambda name: results[name][key]) if snets else None
+    from snet_ros.core.selection import select_best
+    snets = {name: m for name, m in models.items() if _is_snet(name)}
+    best, key = select_best(results, names=snets)
     for name, model in snets.items():
-        k = model.n_sensors
+        # the paper's SNets keep their file names (model_9.npz); the others carry their form
+        tag = str(model.n_sensors) if name.startswith('snet_') else name
         user = {'model': name, 'quantiser': 'extra_arrays quantiser_npz',
                 'settings': report['settings'], 'recording': report['recording']['path']}
-        model.save(folder / f'model_{k}.npz', extra_arrays={'quantiser_npz': qbytes},
+        model.save(folder / f'model_{tag}.npz', extra_arrays={'quantiser_npz': qbytes},
                    extra=user)
         if name == best:
-            shutil.copyfile(folder / f'model_{k}.npz', folder / 'model.npz')
-        _write_png(folder / f'rf_map_{k}.png', rf_map(model.S_, triplets.retina_shape))
-        _write_png(folder / f'mf_map_{k}.png', mf_map(model.M_, grid_shape=None))
-    report['model_file'] = None if best is None else {'file': 'model.npz', 'model': best,
-                                                       'chosen_by': f'lowest {key}'}
+            shutil.copyfile(folder / f'model_{tag}.npz', folder / 'model.npz')
+        _write_png(folder / f'rf_map_{tag}.png', rf_map(model.S_, triplets.retina_shape))
+        _write_png(folder / f'mf_map_{tag}.png', mf_map(model.M_, grid_shape=None))
+    report['model_file'] = None if best is None else {
+        'file': 'model.npz', 'model': best, 'form': results[best].get('form'),
+        'chosen_by': f'lowest {key} among the SNet candidates'}
     eval_set = split.test if len(split.test) else split.train
     data = triplets.subset(eval_set)
     maps = {name: rmse_per_pixel(model.predict(data.I0, data.actions), data.I1)
@@ -509,7 +532,7 @@ def replay(opts, progress=None):
         For bad input; nothing is written then.
     """
     from snet_ros import __version__
-    from snet_ros.core.splits import split_blocks
+    from snet_ros.core.splits import split_blocks, split_overlapping
 
     progress = progress or (lambda text: None)
     start = time.perf_counter()
@@ -519,12 +542,18 @@ def replay(opts, progress=None):
     check_out_folder(out, [opts.path])
     triplets, quantiser, stats, info = load_triplets(opts, progress)
     t_read = time.perf_counter() - start
-    split = split_blocks(len(triplets), opts.blocks, opts.val_fraction, opts.test_fraction,
-                         opts.seed)
+    if triplets.on_chain is not None and not np.all(triplets.on_chain):
+        split = split_overlapping(triplets.start_ns, triplets.stamps_ns, triplets.on_chain,
+                                  opts.blocks, opts.val_fraction, opts.test_fraction, opts.seed)
+    else:
+        split = split_blocks(len(triplets), opts.blocks, opts.val_fraction,
+                             opts.test_fraction, opts.seed)
     progress(f'split: {split.note}')
-    models, results = fit_models(triplets, split, opts, progress)
+    models, results = fit_models(triplets, split, opts, progress,
+                                 action_motion=quantiser.action_motions())
     settings = {'dt_s': opts.dt, 'retina_shape': list(triplets.retina_shape),
                 'n_bins': opts.bins, 'frame': opts.frame, 'interpolation': opts.interpolation,
+                'pairs': opts.pairs, 'forms': list(opts.forms),
                 'sensors': list(dict.fromkeys(opts.sensors)), 'motors': opts.motors,
                 'hidden': opts.hidden, 'max_iter': opts.max_iter, 'seed': opts.seed,
                 'pose_frame': opts.pose_frame, 'rate_hz': opts.rate_hz,
@@ -533,6 +562,8 @@ def replay(opts, progress=None):
     report = {
         'recording': info, 'settings': settings,
         'n_triplets': len(triplets), 'n_actions': int(quantiser.n_actions_),
+        'n_non_overlapping': int(len(triplets) if triplets.on_chain is None
+                                 else np.count_nonzero(triplets.on_chain)),
         'n_actions_used': int(np.unique(triplets.actions).size),
         'bins_per_axis': quantiser.n_bins_.tolist(),
         'motion_range': {'min': triplets.motion.min(axis=0).tolist(),
