@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""Which forward model to keep: candidates of both SNet forms, chosen by validation RMSE.
+"""Which forward model to keep: SNet-family candidates, chosen by validation RMSE.
 
 Replay (``snet_ros.tools.replay``) and the learner's batch fit (``snet_ros.nodes._fit_worker``)
 both fit the same candidates and keep the one with the lowest validation RMSE, through
@@ -10,9 +10,11 @@ both fit the same candidates and keep the one with the lowest validation RMSE, t
   at its defaults) with ``k`` receptive fields;
 - ``residual_<k>``: :class:`~snet_ros.core.residual.ResidualSNet`, the same fields learning the
   change, ``i1' = i0 + S^T (P^a - Q) S i0``, with movement fields built from the continuous
-  move behind each id when it is known (``movement='motion'``), else one per id.
+  move behind each id when it is known (``movement='motion'``), else one per id;
+- ``local``: :class:`~snet_ros.core.local.LocalResidual`, the change at each pixel as
+  move-weighted local filters of ``i0`` (it uses the retina layout, which SNet does not).
 
-Neither form wins everywhere: on the paper's synthetic protocols every move changes the whole
+No form wins everywhere: on the paper's synthetic protocols every move changes the whole
 image and the paper's form is the one to keep; on a slow flight most of the image stays, and
 the residual form starts from (and can fall back to) "nothing moves".
 """
@@ -27,7 +29,7 @@ from .errors import ModelFileError
 __all__ = ['FORMS', 'make_candidates', 'fit_candidates', 'select_best', 'fit_and_select',
            'load_model']
 
-FORMS = ('paper', 'residual')
+FORMS = ('paper', 'residual', 'local')
 
 
 def make_candidates(sensors=(9, 16), n_motors=9, *, n_actions=None, retina_shape=None,
@@ -43,13 +45,16 @@ def make_candidates(sensors=(9, 16), n_motors=9, *, n_actions=None, retina_shape
         Passed to every candidate.
     max_iter : int, optional
         Iteration cap of every candidate (their own default if None).
-    forms : sequence of {'paper', 'residual'}, default=FORMS
+    forms : sequence of {'paper', 'residual', 'local'}, default=FORMS
+        ``'local'`` adds one :class:`~snet_ros.core.local.LocalResidual` (it has no
+        receptive-field count).
     motion : bool, default=True
         Residual candidates build their movement fields from the moves (``action_motion``
         must then be given to :func:`fit_candidates`); False: one free row per id.
     **common
         Further keyword arguments both estimators take (e.g. ``time_budget_s``).
     """
+    from .local import LocalResidual
     from .model import SNet
     from .residual import ResidualSNet
     bad = [f for f in forms if f not in FORMS]
@@ -61,6 +66,9 @@ def make_candidates(sensors=(9, 16), n_motors=9, *, n_actions=None, retina_shape
               **cap, **common)
     out = {}
     for form in forms:
+        if form == 'local':
+            out['local'] = LocalResidual(retina_shape=retina_shape, n_actions=n_actions)
+            continue
         for k in dict.fromkeys(int(v) for v in sensors):
             if form == 'paper':
                 out[f'snet_{k}'] = SNet(n_sensors=k, n_motors=n_motors, **kw)
@@ -97,6 +105,7 @@ def fit_candidates(candidates, train, validation=None, action_motion=None, callb
         ``train_rmse``, ``val_rmse`` (None without validation), ``fit_time_s``, ``n_iter``,
         ``best_iter``, ``form``, ``warnings``; or ``error`` for a failed fit.
     """
+    from .local import LocalResidual
     from .residual import ResidualSNet
     progress = progress or (lambda text: None)
     fitted, results = {}, {}
@@ -104,7 +113,7 @@ def fit_candidates(candidates, train, validation=None, action_motion=None, callb
         kwargs = {'validation': validation}
         if callback is not None:
             kwargs['callback'] = callback
-        if isinstance(model, ResidualSNet):
+        if isinstance(model, (ResidualSNet, LocalResidual)):
             kwargs['action_motion'] = action_motion
         tic = time.perf_counter()
         with warnings.catch_warnings(record=True) as caught:
@@ -115,7 +124,7 @@ def fit_candidates(candidates, train, validation=None, action_motion=None, callb
                 results[name] = {'error': ' '.join(str(err).split())}
                 progress(f'{name}: fit failed: {results[name]["error"]}')
                 continue
-        res = {'form': 'residual' if isinstance(model, ResidualSNet) else 'paper',
+        res = {'form': _form(model),
                'fit_time_s': round(time.perf_counter() - tic, 3),
                'n_iter': int(getattr(model, 'n_iter_', 0)),
                'best_iter': int(getattr(model, 'best_iter_', 0)),
@@ -126,6 +135,14 @@ def fit_candidates(candidates, train, validation=None, action_motion=None, callb
         res['warnings'] = sorted({' '.join(str(w.message).split()) for w in caught})
         fitted[name], results[name] = model, res
     return fitted, results
+
+
+def _form(model):
+    from .local import LocalResidual
+    from .residual import ResidualSNet
+    if isinstance(model, ResidualSNet):
+        return 'residual'
+    return 'local' if isinstance(model, LocalResidual) else 'paper'
 
 
 def select_best(results, names=None):
@@ -169,7 +186,7 @@ def fit_and_select(candidates, train, validation=None, action_motion=None, callb
 
 
 def load_model(path, with_extras=False):
-    """Read an SNet or a ResidualSNet file, whichever ``path`` holds.
+    """Read an SNet, ResidualSNet or LocalResidual file, whichever ``path`` holds.
 
     Returns the model, or ``(model, extra_arrays, extra)`` if ``with_extras``.
 
@@ -178,13 +195,14 @@ def load_model(path, with_extras=False):
     ModelFileError
         If the file is neither (the message names the file and what it holds).
     """
+    from .local import LocalResidual
     from .model import SNet
     from .persistence import read_kind
     from .residual import ResidualSNet
     kind = read_kind(path)
-    for cls, name in ((SNet, 'snet_ros.SNet'), (ResidualSNet, 'snet_ros.ResidualSNet')):
-        if kind == name:
+    for cls in (SNet, ResidualSNet, LocalResidual):
+        if kind == f'snet_ros.{cls.__name__}':
             return cls.load(path, with_extras=with_extras)
-    msg = (f"{path}: holds a {kind!r}, expected a 'snet_ros.SNet' or "
-           "'snet_ros.ResidualSNet' model")
+    msg = (f"{path}: holds a {kind!r}, expected a 'snet_ros.SNet', "
+           "'snet_ros.ResidualSNet' or 'snet_ros.LocalResidual' model")
     raise ModelFileError(msg)

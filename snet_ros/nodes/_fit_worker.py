@@ -23,8 +23,13 @@ Requests (``{'op': ..., 'id': int, ...}``) and replies (``{'op': ..., 'id': int,
 
 ``fit``
     ``I0, I1`` (n, Ns) float32, ``actions`` (n,), ``val`` index array or None, ``params``
-    (SNet keyword arguments). Reply: ``S, M, P, n_iter, best_iter, stopped, history``,
-    ``summary`` (RMSEs against identity and patch mean, duration).
+    (SNet keyword arguments), optionally ``motion`` (n, k), the move of every triplet, and
+    ``forms``. The paper's SNet of ``params`` and a
+    :class:`~snet_ros.core.residual.ResidualSNet` of the same size are fitted and the one with
+    the lower validation RMSE kept (:func:`snet_ros.core.selection.fit_and_select`). Reply:
+    ``form``, ``S, M, P, n_iter, best_iter, stopped, history``, for the residual form also
+    ``W, F, Q, model_params, action_motion, motion_scale``; ``summary`` (RMSEs against
+    identity and patch mean, duration, every candidate's validation RMSE).
 ``online_start``
     ``params`` (OnlineSNet keyword arguments), optionally ``path`` (resume from an OnlineSNet or
     SNet checkpoint) or ``snet`` (``S, M, P`` and its params) with ``I0, I1, actions`` to preload.
@@ -76,11 +81,23 @@ def _rmse(a, b):
 
 
 def snet_from_reply(params, reply, n_pixels, n_actions):
-    """A fitted :class:`~snet_ros.core.model.SNet` from the arrays of a worker reply."""
-    from ..core.model import SNet
+    """The fitted model of a worker reply: an SNet, or the ResidualSNet validation chose.
 
-    model = SNet(**params)
-    model.S_, model.M_, model.P_ = (np.asarray(reply[k], dtype=np.float64) for k in 'SMP')
+    A ``fit`` reply with ``form='residual'`` carries that model's own ``model_params`` and
+    arrays; every other reply is an :class:`~snet_ros.core.model.SNet` of ``params``.
+    """
+    from ..core.model import SNet
+    from ..core.residual import ResidualSNet
+
+    if reply.get('form') == 'residual':
+        model = ResidualSNet(**reply['model_params'])
+        model.S_, model.W_, model.F_, model.P_, model.Q_ = (
+            np.asarray(reply[k], dtype=np.float64) for k in 'SWFPQ')
+        model.action_motion_ = reply.get('action_motion')
+        model.motion_scale_ = reply.get('motion_scale')
+    else:
+        model = SNet(**params)
+        model.S_, model.M_, model.P_ = (np.asarray(reply[k], dtype=np.float64) for k in 'SMP')
     model.n_pixels_, model.n_actions_ = int(n_pixels), int(n_actions)
     model.n_iter_ = int(reply.get('n_iter', 0))
     model.best_iter_ = int(reply.get('best_iter', model.n_iter_))
@@ -234,6 +251,8 @@ class _Worker:
     def fit(self, req):
         from ..core.errors import ConvergenceWarning
         from ..core.model import SNet
+        from ..core.residual import ResidualSNet, action_motion_from
+        from ..core.selection import fit_and_select
 
         I0 = np.asarray(req['I0'], dtype=np.float64)
         I1 = np.asarray(req['I1'], dtype=np.float64)
@@ -242,12 +261,28 @@ class _Worker:
         train = np.setdiff1d(np.arange(len(actions)), val) if val is not None else \
             np.arange(len(actions))
         validation = (I0[val], I1[val], actions[val]) if val is not None else None
-        model = SNet(**req['params'])
+        params = dict(req['params'])
+        motion = req.get('motion')
+        action_motion = None
+        if motion is not None:     # the moves are inputs, not targets: all triplets may say
+            action_motion = action_motion_from(motion, actions, params['n_actions'])
+        res_params = {key: params[key] for key in ('n_sensors', 'n_motors', 'n_actions',
+                                                   'retina_shape', 'random_state',
+                                                   'time_budget_s') if key in params}
+        res_params['movement'] = 'motion' if motion is not None else 'free'
+        candidates = {'snet': SNet(**params)}
+        if 'residual' in req.get('forms', ('paper', 'residual')):
+            candidates['residual'] = ResidualSNet(**res_params)
         tic = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter('ignore', ConvergenceWarning)
-            model.fit(I0[train], I1[train], actions[train], validation=validation,
-                      callback=self.check_parent)
+            name, fitted, results = fit_and_select(
+                candidates, (I0[train], I1[train], actions[train]), validation,
+                action_motion=action_motion, callback=self.check_parent)
+        if name is None:
+            errors = '; '.join(f'{k}: {v.get("error")}' for k, v in results.items())
+            raise ValueError(f'no candidate could be fitted ({errors})')
+        model = fitted[name]
         duration = time.perf_counter() - tic
         ev = val if val is not None else train
         summary = {'n_triplets': int(len(actions)), 'n_actions': int(model.n_actions_),
@@ -255,10 +290,18 @@ class _Worker:
                    'rmse': _rmse(model.predict(I0[ev], actions[ev]), I1[ev]),
                    'identity_rmse': _rmse(I0[ev], I1[ev]),
                    'patch_mean_rmse': _rmse(I0[ev].mean(axis=1, keepdims=True), I1[ev]),
-                   'on': 'validation' if val is not None else 'training'}
-        return {'S': model.S_, 'M': model.M_, 'P': model.P_, 'n_iter': model.n_iter_,
-                'best_iter': model.best_iter_, 'stopped': model.stopped_,
-                'history': model.history_, 'summary': summary}
+                   'on': 'validation' if val is not None else 'training',
+                   'form': results[name]['form'],
+                   'candidates': {k: v.get('val_rmse', v.get('error'))
+                                  for k, v in results.items()}}
+        reply = {'S': model.S_, 'M': model.M_, 'P': model.P_, 'n_iter': model.n_iter_,
+                 'best_iter': model.best_iter_, 'stopped': model.stopped_,
+                 'history': model.history_, 'summary': summary,
+                 'form': results[name]['form']}
+        if isinstance(model, ResidualSNet):
+            reply.update(W=model.W_, F=model.F_, Q=model.Q_, model_params=model.get_params(),
+                         action_motion=model.action_motion_, motion_scale=model.motion_scale_)
+        return reply
 
     # -- online -----------------------------------------------------------------------------------
 

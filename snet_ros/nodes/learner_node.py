@@ -242,7 +242,8 @@ class LearnerNode(Node):
         if not self.model_path or not os.path.exists(self.model_path):
             return
         try:
-            model, _, extra = SNet.load(self.model_path, with_extras=True)
+            from ..core.selection import load_model     # an SNet or a ResidualSNet
+            model, _, extra = load_model(self.model_path, with_extras=True)
         except ModelFileError as err:
             try:
                 from ..core.online import OnlineSNet
@@ -308,7 +309,7 @@ class LearnerNode(Node):
                 return
             if self.mode == 'batch':
                 self.buffer.append((trip.i0.astype(np.float32), trip.i1.astype(np.float32),
-                                    trip.action))
+                                    trip.action, np.asarray(trip.motion, dtype=np.float64)))
             self.max_n_actions = max(self.max_n_actions, trip.n_actions, trip.action + 1)
             self.counts['n_since_training'] += 1
             model, level, generation = self.model, self.level, self._generation
@@ -420,7 +421,8 @@ class LearnerNode(Node):
                                f'triplets ({n_val if val is not None else 0} held out), '
                                f'{n_actions} actions, in worker {self.worker.pid}')
         try:
-            self.worker.send('fit', I0=I0, I1=I1, actions=actions, val=val, params=params)
+            self.worker.send('fit', I0=I0, I1=I1, actions=actions, val=val, params=params,
+                             motion=np.stack([d[3] for d in data]))
         except WorkerError as err:
             self.get_logger().error(f'cannot start a training: {err}')
             self._training = False

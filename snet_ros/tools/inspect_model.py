@@ -41,16 +41,19 @@ def _action_label(q, protocol, grid_shape):
 
 
 def load_any_model(path):
-    """Read a batch ``SNet`` file or an ``OnlineSNet`` checkpoint; return ``(SNet, user)``.
+    """Read a batch model file or an ``OnlineSNet`` checkpoint; return ``(model, user)``.
+
+    A batch file holds an ``SNet`` or a ``ResidualSNet`` (replay's ``model.npz`` is whichever
+    validation chose); both have ``S_``, ``M_`` and ``predictors``.
 
     ``user`` is the extra metadata a batch file carries (an online checkpoint has none). The
     learner node writes either kind to its ``model_path``, depending on its mode.
     """
     from snet_ros.core.errors import ModelFileError
-    from snet_ros.core.model import SNet
     from snet_ros.core.online import OnlineSNet
+    from snet_ros.core.selection import load_model
     try:
-        model, _, user = SNet.load(path, with_extras=True)
+        model, _, user = load_model(path, with_extras=True)
         return model, user
     except ModelFileError as batch_err:
         try:

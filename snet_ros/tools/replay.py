@@ -82,8 +82,10 @@ def build_parser():
     tri.add_argument('--retina', type=int, nargs='+', default=[15], metavar='N',
                      help='retina size: N (square) or H W (15)')
     tri.add_argument('--bins', type=int, default=4, help='k-means bins per motion axis (4)')
-    tri.add_argument('--frame', choices=('world', 'body'), default='world',
-                     help='frame of (dx, dy) (world)')
+    tri.add_argument('--frame', choices=('world', 'body'), default='body',
+                     help='frame of (dx, dy): body (the heading frame: a body-fixed camera '
+                     'sees the same image motion for the same body move whatever the '
+                     'heading) or world (the frame the poses come in) (body)')
     tri.add_argument('--pairs', choices=('overlap', 'chain'), default='overlap',
                      help='overlap: pair every frame with the frame dt later (about dt x fps '
                      'times the triplets; the test set keeps the non-overlapping ones); chain: '
@@ -95,11 +97,11 @@ def build_parser():
     fit.add_argument('--sensors', type=int, nargs='+', default=[9, 16], metavar='K',
                      help='SNet receptive field counts (9 16)')
     fit.add_argument('--motors', type=int, default=9, help='SNet movement fields (9)')
-    fit.add_argument('--forms', nargs='+', choices=('paper', 'residual'),
-                     default=['paper', 'residual'],
-                     help="SNet forms to fit and choose among by validation RMSE: paper "
-                     "(i1' = S^T P S i0) and residual (i1' = i0 + S^T (P - Q) S i0) "
-                     '(both)')
+    fit.add_argument('--forms', nargs='+', choices=('paper', 'residual', 'local'),
+                     default=['paper', 'residual', 'local'],
+                     help="forward-model forms to fit and choose among by validation RMSE: "
+                     "paper (i1' = S^T P S i0), residual (i1' = i0 + S^T (P - Q) S i0), local "
+                     "(i1' = i0 + move-weighted local filters of i0) (all)")
     fit.add_argument('--hidden', type=int, default=9, help='hidden units of the NNets (9)')
     fit.add_argument('--max-iter', type=int, default=None,
                      help='iteration cap of SNet and the tanh NNet (default: their own)')
@@ -302,7 +304,7 @@ def _make_models(opts, n_actions, retina):
     cap = {} if opts.max_iter is None else {'max_iter': opts.max_iter}
     models = make_candidates(opts.sensors, opts.motors, n_actions=n_actions, retina_shape=retina,
                              random_state=opts.seed, max_iter=opts.max_iter,
-                             forms=getattr(opts, 'forms', ('paper', 'residual')))
+                             forms=getattr(opts, 'forms', ('paper', 'residual', 'local')))
     if not opts.no_baselines:
         models['linear_nnet'] = LinearNNet(n_hidden=opts.hidden, n_actions=n_actions)
         models['tanh_nnet'] = TanhNNet(n_hidden=opts.hidden, n_actions=n_actions,
@@ -313,7 +315,7 @@ def _make_models(opts, n_actions, retina):
 
 
 def _is_snet(name):
-    return name.startswith(('snet_', 'residual_'))
+    return name.startswith(('snet_', 'residual_')) or name == 'local'
 
 
 def fit_models(triplets, split, opts, progress=None, action_motion=None):
