@@ -123,14 +123,16 @@ def test_replay_of_ardrone_bag_writes_model_triplets_report_and_maps(ardrone_bag
     assert report['recording']['image_topic'] == '/ardrone/front/image_raw'
     assert report['recording']['motion_topic'] == '/ardrone/navdata'
     assert 'auto' in report['recording']['picked']['motion']
-    assert report['n_triplets'] == 40
+    # overlapping pairs (the default): every frame of the 4 fps stream starts a pair
+    assert report['n_non_overlapping'] == 40 and 70 <= report['n_triplets'] <= 80
+    assert report['settings']['pairs'] == 'overlap' and report['settings']['frame'] == 'body'
     assert 1 < report['n_actions'] <= 4 ** 4
-    assert set(report['models']) == {'snet_9', 'snet_16', 'linear_nnet', 'tanh_nnet',
-                                     'identity', 'patch_mean'}
+    assert set(report['models']) == {'snet_9', 'snet_16', 'residual_9', 'residual_16', 'local',
+                                     'linear_nnet', 'tanh_nnet', 'identity', 'patch_mean'}
     for res in report['models'].values():
         assert res['train_rmse'] > 0 and res['test_rmse'] > 0
-    for name in ('model.npz', 'model_9.npz', 'model_16.npz', 'quantiser.npz', 'triplets.npz',
-                 'rf_map_9.png', 'rf_map_16.png', 'mf_map_9.png', 'mf_map_16.png',
+    for name in ('model.npz', 'model_9.npz', 'model_16.npz', 'model_residual_9.npz',
+                 'model_local.npz', 'quantiser.npz', 'triplets.npz', 'rf_map_9.png', 'rf_map_16.png', 'mf_map_9.png', 'mf_map_16.png',
                  'rmse_map_snet_9.png', 'rmse_map_identity.png'):
         assert (out / name).is_file(), name
         if name.endswith('.png'):
@@ -147,7 +149,7 @@ def test_replay_of_mcap_bag_with_compressed_images_and_odometry(mcap_bag, tmp_pa
     assert code == 0, err
     report = json.loads(stdout)
     assert report['recording']['motion_type'] == 'nav_msgs/msg/Odometry'
-    assert report['n_triplets'] == 40
+    assert report['n_non_overlapping'] == 40
     assert err == ''  # --quiet
 
 
@@ -240,7 +242,9 @@ def test_replay_strips_ros_arguments(ardrone_bag, tmp_path, capsys):
 @pytest.mark.parametrize('name', [samples.ARDRONE_BAG, samples.MCAP_BAG])
 def test_shipped_sample_bags_replay_out_of_the_box(name, tmp_path, capsys):
     path = REPO / 'bags' / name
-    code, stdout, err = run([path, '--out', tmp_path / 'o', '--json', *FAST], capsys)
+    # the paper's pairing and frame give the counts of bags/README.md
+    code, stdout, err = run([path, '--out', tmp_path / 'o', '--json', *FAST, '--pairs', 'chain',
+                             '--frame', 'world'], capsys)
     assert code == 0, err
     report = json.loads(stdout)
     assert report['n_triplets'] == 560 and report['n_actions'] == 117
@@ -364,16 +368,17 @@ def test_t265_bag_with_small_dt_forms_the_one_triplet_the_data_allows(shared_dat
     assert report['split']['n_test'] == 0 and report['models']['snet_9']['test_rmse'] is None
 
 
-@pytest.mark.parametrize('dt, n_triplets', [(0.5, 3), (0.1, 15)])
+@pytest.mark.parametrize('dt, n_chain, n_triplets', [(0.5, 3, 11), (0.1, 15, 15)])
 def test_tartanair_pose_folder_forms_the_triplets_the_data_allows(shared_data, tmp_path, capsys,
-                                                                  dt, n_triplets):
-    # 16 frames at 10 Hz span 1.5 s: 3 pairs 0.5 s apart, or 15 pairs 0.1 s apart.
+                                                                  dt, n_chain, n_triplets):
+    # 16 frames at 10 Hz span 1.5 s: 3 pairs 0.5 s apart, or 15 pairs 0.1 s apart; with
+    # overlapping pairs each of the first 11 frames starts a pair 0.5 s long.
     folder = shared_data / 'tartanair_excerpt'
     code, stdout, err = run([folder, '--dt', dt, '--out', tmp_path / 'o', '--json',
                              '--sensors', '9', '--max-iter', '15', '--quiet'], capsys)
     assert code == 0, err
     report = json.loads(stdout)
-    assert report['n_triplets'] == n_triplets
+    assert report['n_triplets'] == n_triplets and report['n_non_overlapping'] == n_chain
     assert report['recording']['kind'] == 'posefolder' or 'pose' in str(report['recording'])
     assert 'linear_nnet' in report['models']
 
