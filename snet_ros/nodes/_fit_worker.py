@@ -25,11 +25,13 @@ Requests (``{'op': ..., 'id': int, ...}``) and replies (``{'op': ..., 'id': int,
     ``I0, I1`` (n, Ns) float32, ``actions`` (n,), ``val`` index array or None, ``params``
     (SNet keyword arguments), optionally ``motion`` (n, k), the move of every triplet, and
     ``forms``. The paper's SNet of ``params`` and a
-    :class:`~snet_ros.core.residual.ResidualSNet` of the same size are fitted and the one with
-    the lower validation RMSE kept (:func:`snet_ros.core.selection.fit_and_select`). Reply:
-    ``form``, ``S, M, P, n_iter, best_iter, stopped, history``, for the residual form also
-    ``W, F, Q, model_params, action_motion, motion_scale``; ``summary`` (RMSEs against
-    identity and patch mean, duration, every candidate's validation RMSE).
+    :class:`~snet_ros.core.residual.ResidualSNet` of the same size and a
+    :class:`~snet_ros.core.local.LocalResidual` are fitted and the one with the lowest
+    validation RMSE kept (:func:`snet_ros.core.selection.fit_and_select`). Reply: ``form``,
+    ``n_iter, best_iter, stopped, history``; ``S, M, P`` (paper and residual forms), for the
+    residual form also ``W, F, Q``, for the local one ``kernels, F, alpha``, and for both
+    ``model_params, action_motion, motion_scale``; ``summary`` (RMSEs against identity and
+    patch mean, duration, every candidate's validation RMSE).
 ``online_start``
     ``params`` (OnlineSNet keyword arguments), optionally ``path`` (resume from an OnlineSNet or
     SNet checkpoint) or ``snet`` (``S, M, P`` and its params) with ``I0, I1, actions`` to preload.
@@ -81,15 +83,25 @@ def _rmse(a, b):
 
 
 def snet_from_reply(params, reply, n_pixels, n_actions):
-    """The fitted model of a worker reply: an SNet, or the ResidualSNet validation chose.
+    """The fitted model of a worker reply: an SNet, or the other form validation chose.
 
-    A ``fit`` reply with ``form='residual'`` carries that model's own ``model_params`` and
-    arrays; every other reply is an :class:`~snet_ros.core.model.SNet` of ``params``.
+    A ``fit`` reply with ``form='residual'`` or ``'local'`` carries that model's own
+    ``model_params`` and arrays; every other reply is an :class:`~snet_ros.core.model.SNet`
+    of ``params``.
     """
+    from ..core.local import LocalResidual
     from ..core.model import SNet
     from ..core.residual import ResidualSNet
 
-    if reply.get('form') == 'residual':
+    if reply.get('form') == 'local':
+        model = LocalResidual(**reply['model_params'])
+        model.kernels_ = np.asarray(reply['kernels'], dtype=np.float64)
+        model.F_ = np.asarray(reply['F'], dtype=np.float64)
+        model.alpha_ = float(reply['alpha'])
+        model.action_motion_ = reply.get('action_motion')
+        model.motion_scale_ = reply.get('motion_scale')
+        model.retina_shape_ = model._shape(int(n_pixels), 'snet_from_reply')
+    elif reply.get('form') == 'residual':
         model = ResidualSNet(**reply['model_params'])
         model.S_, model.W_, model.F_, model.P_, model.Q_ = (
             np.asarray(reply[k], dtype=np.float64) for k in 'SWFPQ')
@@ -251,6 +263,7 @@ class _Worker:
     def fit(self, req):
         from ..core.errors import ConvergenceWarning
         from ..core.model import SNet
+        from ..core.local import LocalResidual
         from ..core.residual import ResidualSNet, action_motion_from
         from ..core.selection import fit_and_select
 
@@ -270,9 +283,13 @@ class _Worker:
                                                    'retina_shape', 'random_state',
                                                    'time_budget_s') if key in params}
         res_params['movement'] = 'motion' if motion is not None else 'free'
+        forms = req.get('forms', ('paper', 'residual', 'local'))
         candidates = {'snet': SNet(**params)}
-        if 'residual' in req.get('forms', ('paper', 'residual')):
+        if 'residual' in forms:
             candidates['residual'] = ResidualSNet(**res_params)
+        if 'local' in forms and params.get('retina_shape') is not None:
+            candidates['local'] = LocalResidual(retina_shape=params['retina_shape'],
+                                                n_actions=params['n_actions'])
         tic = time.perf_counter()
         with warnings.catch_warnings():
             warnings.simplefilter('ignore', ConvergenceWarning)
@@ -294,10 +311,15 @@ class _Worker:
                    'form': results[name]['form'],
                    'candidates': {k: v.get('val_rmse', v.get('error'))
                                   for k, v in results.items()}}
-        reply = {'S': model.S_, 'M': model.M_, 'P': model.P_, 'n_iter': model.n_iter_,
-                 'best_iter': model.best_iter_, 'stopped': model.stopped_,
-                 'history': model.history_, 'summary': summary,
+        reply = {'n_iter': model.n_iter_, 'best_iter': model.best_iter_,
+                 'stopped': model.stopped_, 'history': model.history_, 'summary': summary,
                  'form': results[name]['form']}
+        if isinstance(model, LocalResidual):
+            reply.update(kernels=model.kernels_, F=model.F_, alpha=model.alpha_,
+                         model_params=model.get_params(),
+                         action_motion=model.action_motion_, motion_scale=model.motion_scale_)
+        else:
+            reply.update(S=model.S_, M=model.M_, P=model.P_)
         if isinstance(model, ResidualSNet):
             reply.update(W=model.W_, F=model.F_, Q=model.Q_, model_params=model.get_params(),
                          action_motion=model.action_motion_, motion_scale=model.motion_scale_)
