@@ -27,7 +27,8 @@ with ``y`` replaced by ``t`` and ``P^a`` by ``D^a`` (see :mod:`._solver`)::
 
 import numpy as np
 
-__all__ = ['motion_features', 'one_hot_t', 'unpack', 'loss_and_grads', 'predict', 'action_matrices']
+__all__ = ['augment_motion', 'motion_features', 'one_hot_t', 'unpack', 'loss_and_grads',
+           'predict', 'action_matrices']
 
 
 def augment_motion(action_motion):
@@ -72,7 +73,10 @@ def motion_features(action_motion, scale, n_centres=4, width=1.0):
 
 
 def one_hot_t(actions, n_actions):
-    """The transposed one-hot matrix of ``actions``: sparse (n_actions, n), for per-action sums."""
+    """Build the transposed one-hot matrix of ``actions``, sparse (n_actions, n).
+
+    Multiplying by it sums per-triplet terms per action.
+    """
     from scipy.sparse import csr_matrix
     n = len(actions)
     return csr_matrix((np.ones(n), (np.asarray(actions), np.arange(n))), shape=(n_actions, n))

@@ -84,7 +84,7 @@ class LocalResidual(PredictorMixin):
                     'speed', 'alphas')
 
     def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly."""
+        """Return the constructor's keyword arguments, JSON-friendly."""
         params = json_params(self, self._PARAM_NAMES)
         params['alphas'] = [float(a) for a in self.alphas]
         return params
@@ -154,7 +154,7 @@ class LocalResidual(PredictorMixin):
         return F, action_motion, scale
 
     def _normal_equations(self, I0, T, actions):
-        """``A = Z^T Z`` and ``b = Z^T t`` of the regression, never forming ``Z``."""
+        """Return ``A = Z^T Z`` and ``b = Z^T t`` of the regression, never forming ``Z``."""
         patches = self._patches(I0)                          # (n, Ns, K)
         bands = self._bands()
         f = self.F_[actions]                                 # (n, nf)
@@ -251,7 +251,7 @@ class LocalResidual(PredictorMixin):
         return I0 + self._change(I0, actions, self.kernels_)
 
     def operators(self, actions):
-        """The linear maps ``i0 -> i1'`` of ``actions`` as (n, Ns, Ns) matrices."""
+        """Return the linear maps ``i0 -> i1'`` of ``actions`` as (n, Ns, Ns) matrices."""
         check_is_fitted(self, 'kernels_', 'LocalResidual.operators')
         actions = np.asarray(actions, dtype=np.int64)
         eye = np.eye(self.n_pixels_)

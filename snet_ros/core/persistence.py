@@ -124,7 +124,7 @@ def load_npz(path, *, kind, version):
 
 
 def read_kind(path):
-    """The ``kind`` a file written by :func:`save_npz_atomic` declares (None if it has none).
+    """Return the ``kind`` a :func:`save_npz_atomic` file declares (None if it has none).
 
     Raises
     ------

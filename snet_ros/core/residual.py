@@ -51,7 +51,7 @@ _PQ_STEPS = 60
 
 
 def action_motion_from(motion, actions, n_actions):
-    """The mean move of each action id over the triplets that have it, (n_actions, k).
+    """Return the mean move of each action id over its triplets, (n_actions, k).
 
     Ids without a triplet get the zero move.
     """
@@ -144,11 +144,11 @@ class ResidualSNet(PredictorMixin):
         self.time_budget_s = time_budget_s
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'movement',
-                    'n_centres', 'width', 'shared', 'speed', 'alpha', 'max_iter', 'patience', 'tol',
-                    's_steps', 'init', 'init_noise', 'random_state', 'time_budget_s')
+                    'n_centres', 'width', 'shared', 'speed', 'alpha', 'max_iter', 'patience',
+                    'tol', 's_steps', 'init', 'init_noise', 'random_state', 'time_budget_s')
 
     def get_params(self):
-        """The constructor's keyword arguments, JSON-friendly."""
+        """Return the constructor's keyword arguments, JSON-friendly."""
         return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):
@@ -286,7 +286,7 @@ class ResidualSNet(PredictorMixin):
         return D if actions is None else D[np.asarray(actions, dtype=np.int64)]
 
     def corrections(self, actions=None):
-        """The code-space corrections ``D^a = P^a - Q`` for ``actions`` (all if None)."""
+        """Return the code-space corrections ``D^a = P^a - Q`` of ``actions`` (all if None)."""
         check_is_fitted(self, 'S_', 'ResidualSNet.corrections')
         D = _residual.action_matrices(self.W_, self.P_, self.Q_, self.F_)
         return D if actions is None else D[np.asarray(actions, dtype=np.int64)]
@@ -393,8 +393,7 @@ class _Fitter:
 
     def __init__(self, F, train, val, alpha, shared):
         self.F, self.train, self.val, self.alpha, self.shared = F, train, val, alpha, shared
-        X, T = train[0], train[1]
-        self.n_cells = X.shape[0] * X.shape[1]
+        self.n_cells = train[0].shape[0] * train[0].shape[1]
 
     def loss_grads(self, blocks, data=None, alpha=None):
         X, T, actions, onehot = data or self.train

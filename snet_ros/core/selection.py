@@ -34,7 +34,7 @@ FORMS = ('paper', 'residual', 'local')
 
 def make_candidates(sensors=(9, 16), n_motors=9, *, n_actions=None, retina_shape=None,
                     random_state=0, max_iter=None, forms=FORMS, motion=True, **common):
-    """The candidate estimators, ``{name: unfitted estimator}``, in a fixed order.
+    """Build the candidate estimators, ``{name: unfitted estimator}``, in a fixed order.
 
     Parameters
     ----------
@@ -146,7 +146,7 @@ def _form(model):
 
 
 def select_best(results, names=None):
-    """The name with the lowest validation RMSE (training RMSE if none has one).
+    """Pick the name with the lowest validation RMSE (training RMSE if none has one).
 
     Parameters
     ----------

@@ -83,7 +83,7 @@ def _rmse(a, b):
 
 
 def snet_from_reply(params, reply, n_pixels, n_actions):
-    """The fitted model of a worker reply: an SNet, or the other form validation chose.
+    """Rebuild the fitted model of a worker reply: an SNet, or the form validation chose.
 
     A ``fit`` reply with ``form='residual'`` or ``'local'`` carries that model's own
     ``model_params`` and arrays; every other reply is an :class:`~snet_ros.core.model.SNet`
@@ -262,8 +262,8 @@ class _Worker:
 
     def fit(self, req):
         from ..core.errors import ConvergenceWarning
-        from ..core.model import SNet
         from ..core.local import LocalResidual
+        from ..core.model import SNet
         from ..core.residual import ResidualSNet, action_motion_from
         from ..core.selection import fit_and_select
 

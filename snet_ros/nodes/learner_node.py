@@ -96,7 +96,7 @@ from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
 from ..core.errors import ModelFileError
-from ..core.model import SNet
+from ..core.selection import load_model     # any batch form: SNet, ResidualSNet, ...
 from ..io.images import image_fields
 from ..io.triplet_msg import TripletMsgError, decode
 from ..viz.maps import mf_map, rf_map
@@ -242,7 +242,6 @@ class LearnerNode(Node):
         if not self.model_path or not os.path.exists(self.model_path):
             return
         try:
-            from ..core.selection import load_model     # an SNet or a ResidualSNet
             model, _, extra = load_model(self.model_path, with_extras=True)
         except ModelFileError as err:
             try:

@@ -47,7 +47,6 @@ import shutil
 import sys
 import tempfile
 import time
-import warnings
 
 import numpy as np
 

@@ -19,7 +19,8 @@ from snet_ros.core.selection import (
 
 
 def test_select_best_takes_the_lowest_validation_rmse():
-    results = {'a': {'val_rmse': 0.3, 'train_rmse': 0.1}, 'b': {'val_rmse': 0.2, 'train_rmse': 0.5},
+    results = {'a': {'val_rmse': 0.3, 'train_rmse': 0.1},
+               'b': {'val_rmse': 0.2, 'train_rmse': 0.5},
                'c': {'error': 'boom'}}
     assert select_best(results) == ('b', 'val_rmse')
     assert select_best(results, names=['a', 'c']) == ('a', 'val_rmse')
@@ -76,7 +77,7 @@ def test_load_model_reads_every_kind_and_names_a_foreign_one(tmp_path):
         assert type(back) is type(model)
         np.testing.assert_allclose(back.predict(I0, actions), model.predict(I0, actions))
     save_npz_atomic(tmp_path / 'other.npz', {'x': np.zeros(2)}, kind='snet_ros.Other', version=1)
-    with pytest.raises(ModelFileError, match="snet_ros.Other"):
+    with pytest.raises(ModelFileError, match='snet_ros.Other'):
         load_model(tmp_path / 'other.npz')
     with pytest.raises(ModelFileError, match='no such file'):
         load_model(tmp_path / 'missing.npz')

@@ -132,7 +132,8 @@ def test_replay_of_ardrone_bag_writes_model_triplets_report_and_maps(ardrone_bag
     for res in report['models'].values():
         assert res['train_rmse'] > 0 and res['test_rmse'] > 0
     for name in ('model.npz', 'model_9.npz', 'model_16.npz', 'model_residual_9.npz',
-                 'model_local.npz', 'quantiser.npz', 'triplets.npz', 'rf_map_9.png', 'rf_map_16.png', 'mf_map_9.png', 'mf_map_16.png',
+                 'model_local.npz', 'quantiser.npz', 'triplets.npz', 'rf_map_9.png',
+                 'rf_map_16.png', 'mf_map_9.png', 'mf_map_16.png',
                  'rmse_map_snet_9.png', 'rmse_map_identity.png'):
         assert (out / name).is_file(), name
         if name.endswith('.png'):
