@@ -96,7 +96,7 @@ from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
 from ..core.errors import ModelFileError
-from ..core.selection import load_model     # any batch form: SNet, ResidualSNet, ...
+from ..core.selection import load_model
 from ..io.images import image_fields
 from ..io.triplet_msg import TripletMsgError, decode
 from ..viz.maps import mf_map, rf_map
