@@ -18,6 +18,8 @@ learner:
     n_sensors: 9
     # movement fields of the SNet
     n_motors: 9
+    # batch: forward-model forms fitted at each training; the lowest validation RMSE is kept
+    forms: paper residual local
     # size the model for at least this many action ids
     n_actions_min: 0
     # batch: SNet outer iterations per training

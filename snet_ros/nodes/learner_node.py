@@ -107,6 +107,13 @@ from ._spin import spin_node
 __all__ = ['LearnerNode', 'PARAMS', 'main']
 
 
+def _forms(value):
+    from ..core.selection import FORMS
+    words = str(value).split()
+    bad = [w for w in words if w not in FORMS]
+    return None if words and not bad else f'must be words out of {FORMS}, got {value!r}'
+
+
 def _forgetting(value):
     return None if 0.0 < value <= 1.0 else f'must be in (0, 1], got {value!r}'
 
@@ -124,6 +131,9 @@ PARAMS = (
           positive, static=False),
     Param('n_sensors', 9, 'receptive fields of the SNet', positive, static=False),
     Param('n_motors', 9, 'movement fields of the SNet', positive, static=False),
+    Param('forms', 'paper residual local', 'batch: forward-model forms fitted at each training; '
+          'the one with the lowest validation RMSE is kept (snet_ros.core.selection)',
+          _forms, static=False),
     Param('n_actions_min', 0, 'size the model for at least this many action ids',
           non_negative, static=False),
     Param('max_iter', 200, 'batch: SNet outer iterations per training', positive, static=False),
@@ -421,7 +431,8 @@ class LearnerNode(Node):
                                f'{n_actions} actions, in worker {self.worker.pid}')
         try:
             self.worker.send('fit', I0=I0, I1=I1, actions=actions, val=val, params=params,
-                             motion=np.stack([d[3] for d in data]))
+                             motion=np.stack([d[3] for d in data]),
+                             forms=tuple(str(self.param('forms')).split()))
         except WorkerError as err:
             self.get_logger().error(f'cannot start a training: {err}')
             self._training = False

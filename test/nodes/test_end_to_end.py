@@ -53,7 +53,8 @@ def flight_run(node_procs, listener, installed, tmp_path, json_status):
         'quantiser_path': str(tmp_path / 'quantiser.npz')})
     node_procs.start('learner', None, executable=bin_dir / 'learner', env=env, params={
         'model_path': str(model_path), 'train_every': 250, 'min_triplets': 250,
-        'n_sensors': 6, 'n_motors': 6, 'max_iter': 200, 'buffer_size': 2000})
+        'n_sensors': 6, 'n_motors': 6, 'max_iter': 200, 'buffer_size': 2000,
+        'forms': 'paper'})     # the RF-contiguity check below is about the paper's SNet
 
     def trained():
         return json_status(listener.got('snet/status')).get('n_trainings', 0) >= 1

@@ -63,7 +63,8 @@ def _call(listener, name, procs):
 
 def _start_learner(procs, model_path, **params):
     defaults = {'model_path': str(model_path), 'train_every': 100000, 'min_triplets': 10,
-                'n_sensors': 4, 'n_motors': 4, 'max_iter': 20, 'status_period_s': 0.3}
+                'n_sensors': 4, 'n_motors': 4, 'max_iter': 20, 'status_period_s': 0.3,
+                'forms': 'paper'}     # these tests read the checkpoint as the paper's SNet
     return procs.start('learner', 'learner_node', {**defaults, **params})
 
 
