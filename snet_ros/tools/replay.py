@@ -14,24 +14,31 @@ Pipeline
 --------
 1. :func:`snet_ros.io.recordings.open_recording` streams frames and poses out of a ROS 1 bag,
    a ROS 2 bag (sqlite3 / mcap), a CSV log or an image folder with a pose file.
-2. :func:`snet_ros.io.triplet_builder.build_triplets` pairs frames ``--dt`` apart, resizes them
-   to the retina, interpolates the poses at both frame times and quantises ``(dx, dy, dz,
-   dyaw)`` with ``--bins`` 1-D k-means bins per axis (the collector's code, not a copy).
-3. :func:`snet_ros.core.splits.split_blocks` splits the time-ordered triplets into
-   contiguous blocks for train / validation / test, purging the boundary triplets.
-4. SNet with each ``--sensors`` count (paper IV-G: 9 and 16) and the baselines (linear and
-   tanh NNet, identity, patch mean) are fitted; SNet and the tanh net stop early on the
-   validation set.
+2. :func:`snet_ros.io.triplet_builder.build_triplets` pairs every frame with the frame ``--dt``
+   later (``--pairs overlap``; ``chain``: each pair starts where the previous one ended),
+   resizes them to the retina, interpolates the poses at both frame times and quantises
+   ``(dx, dy, dz, dyaw)`` (``--frame body``: in the heading frame) with ``--bins`` 1-D k-means
+   bins per axis (the collector's code, not a copy).
+3. :func:`snet_ros.core.splits.split_overlapping` (:func:`~snet_ros.core.splits.split_blocks`
+   for non-overlapping pairs) splits the time-ordered triplets into contiguous blocks for
+   train / validation / test, purging the boundary triplets; the test set holds only
+   non-overlapping pairs.
+4. The forward-model candidates of :mod:`snet_ros.core.selection` (``--forms``: the paper's
+   SNet and the residual SNet with each ``--sensors`` count, paper IV-G: 9 and 16, and the
+   local residual model) and the baselines (linear and tanh NNet, identity, patch mean) are
+   fitted; the iterative ones stop early on the validation set.
 5. Everything is written into a temporary folder beside ``--out`` which is then renamed to
    ``--out``: a failed run leaves no half-written output.
 
 Output files
 ------------
-``model.npz``: the SNet with the lowest validation RMSE (training RMSE without a validation
-set), with the fitted quantiser embedded (``extra_arrays['quantiser_npz']``, the bytes of a
-:meth:`MotionQuantiser.save` file; read both with :func:`load_replay_model`);
-``model_<k>.npz`` for every SNet; ``quantiser.npz``; ``triplets.npz``; ``report.json``;
-``rf_map_<k>.png``, ``mf_map_<k>.png``; ``rmse_map_<model>.png`` (per-pixel test RMSE, one
+``model.npz``: the forward-model candidate with the lowest validation RMSE (training RMSE
+without a validation set), an SNet, ResidualSNet or LocalResidual, with the fitted quantiser
+embedded (``extra_arrays['quantiser_npz']``, the bytes of a :meth:`MotionQuantiser.save` file;
+read both with :func:`load_replay_model`);
+``model_<k>.npz`` for every paper SNet, ``model_residual_<k>.npz``, ``model_local.npz``;
+``quantiser.npz``; ``triplets.npz``; ``split.npz``; ``report.json``; ``rf_map_<tag>.png``,
+``mf_map_<tag>.png``; ``rmse_map_<model>.png`` (per-pixel test RMSE, one
 colour scale for all models).
 
 Exit codes: 0 success, 2 bad input (one line on stderr naming the file and the problem),
