@@ -6,6 +6,8 @@ from collections import deque
 from dataclasses import asdict, dataclass
 import logging
 
+import numpy as np
+
 from .errors import TimeOrderError
 
 __all__ = ['FramePairer', 'PairerStats']
@@ -75,10 +77,14 @@ class FramePairer:
         Raise :class:`TimeOrderError` when time goes backwards or repeats (after resetting,
         so the pairer stays usable). Otherwise the event is only counted in :attr:`stats`
         and logged at debug level: a node must never crash on a bad stamp.
-    overlap : bool, default=False
-        Pair *every* frame with the first frame at least ``dt - tol`` after it (dropped if
-        that one is more than ``g * dt`` after it), instead of only the kept ones: a 10 fps
-        stream at ``dt = 0.5`` gives 5x the pairs at the same ``dt``. Pairs then overlap in
+    overlap : bool or int, default=False
+        True: pair *every* frame with the first frame at least ``dt - tol`` after it (dropped
+        if that one is more than ``g * dt`` after it), instead of only the kept ones: a 10 fps
+        stream at ``dt = 0.5`` gives 5x the pairs at the same ``dt``. An int ``k >= 1``: at
+        most about ``k`` pairs start per ``dt`` (a frame starts a pair if it is at least
+        ``dt / k - tol`` after the last frame that did, or is on the chain), so that a 30 fps
+        stream gives 5x, not 15x, the pairs with ``k = 5``; frames that neither start nor end
+        a pair are skipped (:meth:`keeps` is False for them). Pairs then overlap in
         time, and :meth:`push` returns 5-tuples whose last element says whether the pair is
         on the *chain*: the pairs the non-overlapping pairer would have emitted (from the
         first frame, each chain pair starts where the previous one ended; after a gap or a
@@ -106,7 +112,17 @@ class FramePairer:
         self.tolerance_s = tol
         self.max_gap_factor = float(max_gap_factor)
         self.strict = strict
-        self.overlap = bool(overlap)
+        if overlap is True or overlap is False or overlap is None:
+            self.overlap, spacing = bool(overlap), 0
+        elif isinstance(overlap, (int, np.integer)) and overlap >= 1:
+            # the same slack as the pair interval's, so a stream at exactly k frames per dt
+            # keeps every frame despite stamp jitter
+            self.overlap = True
+            spacing = max(0, int(round((dt_s / int(overlap) - tol) * 1e9)))
+        else:
+            msg = f'FramePairer (overlap): expected a bool or an int >= 1, got {overlap!r}'
+            raise ValueError(msg)
+        self._spacing_ns = spacing
         self._min_ns = int(round((dt_s - tol) * 1e9))
         self._max_ns = int(round(self.max_gap_factor * dt_s * 1e9))
         self.stats = PairerStats()
@@ -137,8 +153,11 @@ class FramePairer:
         Lets a caller do expensive work (e.g. resizing) only for frames that will be kept.
         """
         t = int(t_ns)
-        if self.overlap or self._kept_t is None or self._last_t is None or t <= self._last_t:
+        if self._kept_t is None or self._last_t is None or t <= self._last_t:
             return True
+        if self.overlap:
+            return (not self._open or t - self._open[0][0] >= self._min_ns
+                    or t - self._open[-1][0] >= self._spacing_ns)
         return t - self._kept_t >= self._min_ns
 
     def push(self, t_ns, frame):
@@ -218,7 +237,9 @@ class FramePairer:
                 self.stats.n_kept += 1
             self.stats.n_pairs += 1
             pairs.append((t0, f0, t, frame, on_chain))
-        self._open.append((t, frame))
+        if (t == self._kept_t or not self._open
+                or t - self._open[-1][0] >= self._spacing_ns):
+            self._open.append((t, frame))
         return pairs
 
     def _start(self, t, frame):

@@ -96,6 +96,9 @@ def build_parser():
                      help='overlap: pair every frame with the frame dt later (about dt x fps '
                      'times the triplets; the test set keeps the non-overlapping ones); chain: '
                      'only non-overlapping pairs (overlap)')
+    tri.add_argument('--max-overlap', type=int, default=5, metavar='K',
+                     help='with --pairs overlap, at most about K pairs start per dt (a 30 fps '
+                     'stream then gives 5x the non-overlapping pairs, not 15x) (5)')
     tri.add_argument('--interpolation', choices=('area', 'bilinear'), default='area',
                      help="resizing to the retina (area: the collector's anti-aliased "
                      "default; bilinear: the paper's literal choice)")
@@ -130,7 +133,7 @@ def _check_opts(opts):
         raise ReplayError(f'--dt: must be a positive number of seconds, got {opts.dt}')
     if len(opts.retina) not in (1, 2) or min(opts.retina) < 1:
         raise ReplayError(f'--retina: expected N or H W >= 1, got {opts.retina}')
-    for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks'):
+    for name in ('bins', 'motors', 'hidden', 'max_iter', 'blocks', 'max_overlap'):
         if getattr(opts, name) is not None and getattr(opts, name) < 1:
             raise ReplayError(f'--{name.replace("_", "-")}: must be >= 1')
     if min(opts.sensors) < 1:
@@ -261,7 +264,8 @@ def load_triplets(opts, progress=None):
                     frame=opts.frame, random_state=opts.seed, return_stats=True,
                     tolerance_s=tol_s, max_gap_factor=gap_factor,
                     interpolation=opts.interpolation,
-                    overlap=getattr(opts, 'pairs', 'chain') == 'overlap')
+                    overlap=(int(getattr(opts, 'max_overlap', 5))
+                             if getattr(opts, 'pairs', 'chain') == 'overlap' else False))
             except StreamError as err:
                 if 'no triplets could be built' not in str(err):
                     raise
@@ -561,7 +565,7 @@ def replay(opts, progress=None):
                                  action_motion=quantiser.action_motions())
     settings = {'dt_s': opts.dt, 'retina_shape': list(triplets.retina_shape),
                 'n_bins': opts.bins, 'frame': opts.frame, 'interpolation': opts.interpolation,
-                'pairs': opts.pairs, 'forms': list(opts.forms),
+                'pairs': opts.pairs, 'max_overlap': opts.max_overlap, 'forms': list(opts.forms),
                 'sensors': list(dict.fromkeys(opts.sensors)), 'motors': opts.motors,
                 'hidden': opts.hidden, 'max_iter': opts.max_iter, 'seed': opts.seed,
                 'pose_frame': opts.pose_frame, 'rate_hz': opts.rate_hz,

@@ -87,3 +87,30 @@ def test_split_is_leak_free_and_tests_on_the_non_overlapping_pairs(seed):
             inside = (t0[others] > t0[k]) & (t0[others] < t1[k])
             assert not np.any(inside), f'a {name} pair straddles another set'
     assert split.train.size > 3 * base.train.size
+
+
+def test_max_overlap_caps_the_pairs_per_dt_keeps_the_chain_and_skips_unused_frames():
+    times = (np.arange(900) / 30.0 * 1e9).astype(np.int64)        # 30 s at 30 fps
+    chain = pairs_of(FramePairer(0.5), times)
+    capped = FramePairer(0.5, overlap=5)
+    pairs, kept = [], 0
+    for t in times:
+        keep = capped.keeps(t)
+        kept += keep
+        out = capped.push(t, int(t) if keep else None)
+        assert all(p[1] is not None and p[3] is not None for p in out)
+        pairs.extend(out)
+    assert [(p[0], p[2]) for p in chain] == [(p[0], p[2]) for p in pairs if p[4]]
+    assert 4.5 * len(chain) <= len(pairs) <= 5.5 * len(chain)
+    assert kept < 0.45 * len(times)          # about every third frame is decoded
+    starts = np.sort([p[0] for p in pairs if not p[4]])   # chain frames always start a pair
+    assert np.min(np.diff(starts)) >= 0.09e9
+    with pytest.raises(ValueError, match='overlap'):
+        FramePairer(0.5, overlap=0)
+
+
+def test_a_stream_at_k_frames_per_dt_keeps_every_frame_despite_jitter():
+    times = stamps(n=300, gap_at=(), gap_s=(), jitter_ms=8)     # 10 fps, dt 0.5: k = 5
+    every = pairs_of(FramePairer(0.5, overlap=True), times)
+    capped = pairs_of(FramePairer(0.5, overlap=5), times)
+    assert [(p[0], p[2]) for p in every] == [(p[0], p[2]) for p in capped]
