@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: Apache-2.0
 """Issue 11 part 2: at the defaults, replay's model.npz beats the trivial predictors and nets."""
 
+import importlib.util
 import json
 from pathlib import Path
 
@@ -35,3 +36,16 @@ def test_model_npz_of_the_shipped_down_looking_bag_beats_identity_patch_mean_and
     test = triplets.subset(np.load(out / 'split.npz')['test'])
     assert np.all(test.on_chain)            # the test set keeps the non-overlapping pairs
     assert model.rmse(*test.as_fit_args()) == best
+    # the scripts behind docs/FORWARD_MODEL.md's tables run on this output
+    table = _bench('forward_model_table').row('D1', out)
+    assert f'**{best:.4f}**' in table and f'| {chosen} |' in table
+    assert _bench('forward_model_variants').main([str(out), '--quick']) == 0
+    printed = capsys.readouterr().out
+    assert 'x identity' in printed and 'local, 3 bands, 5x5 (default)' in printed
+
+
+def _bench(name):
+    spec = importlib.util.spec_from_file_location(name, REPO / 'bench' / f'{name}.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
