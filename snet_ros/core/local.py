@@ -34,6 +34,8 @@ __all__ = ['LocalResidual']
 
 _KIND = 'snet_ros.LocalResidual'
 _VERSION = 1
+# Triplets per chunk of the regression's sums and of predict (bounds their memory).
+_CHUNK = 512
 
 
 class LocalResidual(PredictorMixin):
@@ -154,27 +156,36 @@ class LocalResidual(PredictorMixin):
         return F, action_motion, scale
 
     def _normal_equations(self, I0, T, actions):
-        """Return ``A = Z^T Z`` and ``b = Z^T t`` of the regression, never forming ``Z``."""
-        patches = self._patches(I0)                          # (n, Ns, K)
+        """Return ``A = Z^T Z`` and ``b = Z^T t`` of the regression, never forming ``Z``.
+
+        Summed over chunks of triplets, so that memory stays ``O(chunk Ns (2 r + 1)^2)``.
+        """
         bands = self._bands()
-        f = self.F_[actions]                                 # (n, nf)
-        nb, nf, K = int(self.n_bands), f.shape[1], patches.shape[2]
+        nb, nf = int(self.n_bands), self.F_.shape[1]
+        K = (2 * int(self.radius) + 1) ** 2
         A = np.zeros((nb, nf * K, nf * K))
         b = np.zeros((nb, nf * K))
-        for band in range(nb):
-            Pb = patches[:, bands == band]                   # (n, p_b, K)
-            C = np.einsum('npo,npq->noq', Pb, Pb)            # per-triplet patch Gram
-            A[band] = np.einsum('nf,ng,noq->fogq', f, f, C, optimize=True).reshape(nf * K, -1)
-            pt = np.einsum('npo,np->no', Pb, T[:, bands == band])
-            b[band] = np.einsum('nf,no->fo', f, pt).ravel()
+        for lo in range(0, I0.shape[0], _CHUNK):
+            patches = self._patches(I0[lo:lo + _CHUNK])        # (n, Ns, K)
+            f = self.F_[actions[lo:lo + _CHUNK]]               # (n, nf)
+            for band in range(nb):
+                Pb = patches[:, bands == band]                 # (n, p_b, K)
+                C = np.einsum('npo,npq->noq', Pb, Pb)          # per-triplet patch Gram
+                A[band] += np.einsum('nf,ng,noq->fogq', f, f, C,
+                                     optimize=True).reshape(nf * K, -1)
+                pt = np.einsum('npo,np->no', Pb, T[lo:lo + _CHUNK, bands == band])
+                b[band] += np.einsum('nf,no->fo', f, pt).ravel()
         return A, b
 
     def _change(self, I0, actions, kernels):
-        patches = self._patches(I0)
         bands = self._bands()
         per_action = np.einsum('af,bfo->abo', self.F_, kernels)     # (Nm, nb, K)
-        k = per_action[actions][:, bands]                           # (n, Ns, K)
-        return np.einsum('npo,npo->np', patches, k)
+        out = np.empty(I0.shape)
+        for lo in range(0, I0.shape[0], _CHUNK):
+            patches = self._patches(I0[lo:lo + _CHUNK])
+            k = per_action[actions[lo:lo + _CHUNK]][:, bands]      # (n, Ns, K)
+            out[lo:lo + _CHUNK] = np.einsum('npo,npo->np', patches, k)
+        return out
 
     # -- fitting ----------------------------------------------------------------------------------
 
