@@ -1,7 +1,9 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The learner node at its default forms: trains, checkpoints the form validation chose,
-publishes predictions from it and resumes from its checkpoint.
+"""The learner node at its default forms: checkpoints and resumes the form validation chose.
+
+It trains on a buffer, saves the candidate with the lowest validation RMSE, and after a
+restart predicts with that checkpoint, whatever its form.
 """
 
 import time
