@@ -27,8 +27,8 @@ import numpy as np
 
 from .errors import ModelFileError
 
-__all__ = ['save_npz_atomic', 'load_npz', 'write_bytes_atomic', 'remove_stale_temp_files',
-           'model_file_errors', 'WRITE_PAUSE_ENV']
+__all__ = ['save_npz_atomic', 'load_npz', 'read_kind', 'write_bytes_atomic',
+           'remove_stale_temp_files', 'model_file_errors', 'WRITE_PAUSE_ENV']
 
 _META_KEY = '__meta__'
 
@@ -286,3 +286,32 @@ def check_history(path, history):
         msg = f'{path}: metadata history must be a list of objects'
         raise ModelFileError(msg)
     return [dict(h) for h in history]
+
+
+def read_kind(path: str | os.PathLike) -> str | None:
+    """Return the ``kind`` a :func:`save_npz_atomic` file declares (None if it has none).
+
+    Raises
+    ------
+    ModelFileError
+        If the file is missing, truncated, not a readable npz, or its metadata is not an
+        object.
+    """
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        msg = f'{path}: no such file'
+        raise ModelFileError(msg)
+    _check_zip_end(path)        # a truncated file may still open as the npz it embeds
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            if _META_KEY not in npz.files:
+                return None
+            raw = npz[_META_KEY]
+        meta = json.loads(raw.tobytes().decode('utf-8'))
+    except (zipfile.BadZipFile, OSError, ValueError, EOFError, UnicodeDecodeError) as err:
+        msg = f'{path}: not a readable npz file ({err})'
+        raise ModelFileError(msg) from err
+    if not isinstance(meta, dict):
+        msg = f'{path}: metadata must be a JSON object, got {type(meta).__name__}'
+        raise ModelFileError(msg)
+    return meta.get('kind')

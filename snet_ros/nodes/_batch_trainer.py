@@ -26,7 +26,7 @@ import os
 import numpy as np
 
 from ..core.errors import ModelFileError
-from ..core.model import SNet
+from ..core.selection import load_model
 from ._fit_worker import WorkerError, snet_from_reply
 
 __all__ = ['BatchTrainer']
@@ -52,7 +52,7 @@ class BatchTrainer:
         if restart or not host.model_path or not os.path.exists(host.model_path):
             return
         try:
-            model, _, extra = SNet.load(host.model_path, with_extras=True)
+            model, _, extra = load_model(host.model_path, with_extras=True)
         except ModelFileError as err:
             try:
                 from ..core.online import OnlineSNet
@@ -70,7 +70,7 @@ class BatchTrainer:
         host = self.host
         with host.lock:
             self.buffer.append((trip.i0.astype(np.float32), trip.i1.astype(np.float32),
-                                trip.action))
+                                trip.action, np.asarray(trip.motion, dtype=np.float64)))
             host.counts['n_since_training'] += 1
             due = (host.counts['n_since_training'] >= host.param('train_every')
                    and len(self.buffer) >= host.param('min_triplets') and not self.training)
@@ -162,7 +162,10 @@ class BatchTrainer:
         host.get_logger().info(f'training on {len(data) - n_val} triplets ({n_val} held out), '
                                f'{n_actions} actions, in worker {host.worker.pid}')
         try:
-            host.worker.send('fit', I0=I0, I1=I1, actions=actions, val=val, params=params)
+            # The moves go along: ResidualSNet and LocalResidual predict from them.
+            host.worker.send('fit', I0=I0, I1=I1, actions=actions, val=val, params=params,
+                             motion=np.stack([d[3] for d in data]),
+                             forms=tuple(str(host.param('forms')).split()))
         except WorkerError as err:
             host.get_logger().error(f'cannot start a training: {err}')
             self.training = False

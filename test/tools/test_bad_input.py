@@ -83,7 +83,8 @@ def test_replay_without_any_fitted_snet_is_an_error(tmp_path, capsys, monkeypatc
     def failing_fit(self, *args, **kwargs):
         raise ValueError('SNet.fit: forced failure')
     monkeypatch.setattr(SNet, 'fit', failing_fit)
-    code, _, err = run_replay([SAMPLE_BAG, '--out', tmp_path / 'o', *FAST], capsys)
+    code, _, err = run_replay([SAMPLE_BAG, '--out', tmp_path / 'o', '--forms', 'paper', *FAST],
+                              capsys)
     assert_one_line_error(code, err, 'replay', 'no SNet could be fitted', 'forced failure')
     assert_nothing_left(tmp_path, [])
 
