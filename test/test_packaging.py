@@ -71,8 +71,7 @@ def test_colcon_build_installs_package_xml_and_ament_marker(colcon_install):
 
 def test_colcon_build_installs_config_yaml_under_share(colcon_install):
     sources = sorted(p.name for p in (REPO_ROOT / 'config').glob('*.yaml'))
-    if not sources:
-        pytest.skip('no config/*.yaml yet')
+    assert sources, 'config/*.yaml is empty'
     installed = colcon_install / 'snet_ros' / 'share' / 'snet_ros' / 'config'
     assert sorted(p.name for p in installed.glob('*.yaml')) == sources
 

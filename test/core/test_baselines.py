@@ -350,8 +350,8 @@ def test_load_raises_on_the_other_kind(tmp_path):
 
 
 def test_linear_nnet_beats_the_references_on_simulated_xy_splits():
-    protocols = pytest.importorskip('snet_ros.sim.protocols')
-    environments = pytest.importorskip('snet_ros.sim.environments')
+    # Our own modules: a broken import must fail here, not turn into a skip.
+    from snet_ros.sim import environments, protocols
     env = environments.make_environment('texture', size=256, random_state=0)
     train, val, test = protocols.make_splits(env, 'xy', n_per_action=30, random_state=0)
     data = (train.I0, train.I1, train.actions)

@@ -94,9 +94,10 @@ def test_report_tables_are_those_made_from_results_json(tiny_report):
     parsed = _parse(tiny_report['html']).tables
     expected = {}
     for key in ('compare_xy', 'compare_rz', 'size', 'environment', 'drone'):
-        if 'skipped' not in tiny_report['results'][key]:
-            for t in tables_for(tiny_report['results'][key]):
-                expected[t.key] = [t.columns] + t.rows
+        # The drone experiment reads the shipped bags/ardrone_sim.bag: it must run, not skip.
+        assert 'skipped' not in tiny_report['results'][key], tiny_report['results'][key]
+        for t in tables_for(tiny_report['results'][key]):
+            expected[t.key] = [t.columns] + t.rows
     assert set(parsed) == set(expected)
     for key, rows in expected.items():
         assert parsed[key] == [[str(c) for c in r] for r in rows], key
@@ -142,12 +143,12 @@ def test_report_size_environment_and_drone_tables_match_the_json(tiny_report):
                          strict=True):
         assert row[0] == cell['environment']
         assert float(row[2]) == pytest.approx(cell['best_iter_mean'], abs=0.5)
-    if 'skipped' not in res['drone']:
-        rows = _rows(parsed['drone-table'])
-        for e in res['drone']['sizes']:
-            assert rows[f"SNet {e['n_sensors']} RFs"][1] == fmt_pm(e['rmse_mean'], e['rmse_std'])
-        assert rows['identity'][1].startswith(
-            fmt_rmse(res['drone']['references']['identity']['rmse_mean']))
+    assert 'skipped' not in res['drone'], res['drone']
+    rows = _rows(parsed['drone-table'])
+    for e in res['drone']['sizes']:
+        assert rows[f"SNet {e['n_sensors']} RFs"][1] == fmt_pm(e['rmse_mean'], e['rmse_std'])
+    assert rows['identity'][1].startswith(
+        fmt_rmse(res['drone']['references']['identity']['rmse_mean']))
 
 
 # -- figures ---------------------------------------------------------------------------------

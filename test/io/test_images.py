@@ -80,7 +80,7 @@ def test_colour_images_become_bt601_gray(encoding, pad):
 
 
 def test_real_rclpy_image_message_converts():
-    sensor_msgs = pytest.importorskip('sensor_msgs.msg')
+    import sensor_msgs.msg as sensor_msgs  # ROS wheels are a dependency: a failure, not a skip
     pix = RNG.integers(0, 256, size=(H, W), dtype=np.uint8)
     msg = sensor_msgs.Image(**image_fields(pix / 255.0))
     assert isinstance(msg.data, array.array)

@@ -60,7 +60,7 @@ def test_pose_from_odometry_reads_stamp_position_and_yaw():
 
 
 def test_pose_from_odometry_reads_a_real_nav_msgs_message():
-    nav_msgs = pytest.importorskip('nav_msgs.msg')
+    import nav_msgs.msg as nav_msgs  # ROS wheels are a dependency: a failure, not a skip
     msg = nav_msgs.Odometry()
     msg.header.stamp.sec, msg.header.stamp.nanosec = 7, 9
     msg.pose.pose.position.x = 4.0

@@ -188,7 +188,7 @@ TARTANAIR = Path(__file__).resolve().parents[2] / '..' / 'shared' / 'data' / 'ta
 
 @pytest.mark.skipif(not TARTANAIR.is_dir(), reason='shared TartanAir excerpt not present')
 def test_build_triplets_on_the_real_tartanair_excerpt():
-    cv2 = pytest.importorskip('cv2')
+    import cv2
     rows = np.loadtxt(TARTANAIR / 'pose_left.txt')[:16]
     poses = [pose_from_ned(i * NS // 10, tx, ty, tz, yaw_from_quaternion(qx, qy, qz, qw))
              for i, (tx, ty, tz, qx, qy, qz, qw) in enumerate(rows)]

@@ -240,10 +240,16 @@ def test_replay_strips_ros_arguments(ardrone_bag, tmp_path, capsys):
 @pytest.mark.parametrize('name', [samples.ARDRONE_BAG, samples.MCAP_BAG])
 def test_shipped_sample_bags_replay_out_of_the_box(name, tmp_path, capsys):
     path = REPO / 'bags' / name
-    code, stdout, err = run([path, '--out', tmp_path / 'o', '--json', *FAST], capsys)
+    # With the baselines: the references are what the model is judged against.
+    code, stdout, err = run([path, '--out', tmp_path / 'o', '--json', '--sensors', '9',
+                             '--max-iter', '15', '--quiet'], capsys)
     assert code == 0, err
     report = json.loads(stdout)
     assert report['n_triplets'] == 560 and report['n_actions'] == 117
+    # The saved model is judged on the held-out blocks: it must beat predicting each image's
+    # own mean, with a margin (it is about 0.74x on both bags at 15 iterations).
+    models = report['models']
+    assert models['snet_9']['test_rmse'] < 0.9 * models['patch_mean']['test_rmse'], models
 
 
 # -- bad input ---------------------------------------------------------------------------------
@@ -374,7 +380,7 @@ def test_tartanair_pose_folder_forms_the_triplets_the_data_allows(shared_data, t
     assert code == 0, err
     report = json.loads(stdout)
     assert report['n_triplets'] == n_triplets
-    assert report['recording']['kind'] == 'posefolder' or 'pose' in str(report['recording'])
+    assert report['recording']['kind'] == 'pose_folder'
     assert 'linear_nnet' in report['models']
 
 

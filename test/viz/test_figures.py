@@ -6,9 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-pytest.importorskip('matplotlib')
-
-from snet_ros.viz import figures  # noqa: E402
+from snet_ros.viz import figures
 
 H = W = 15
 
