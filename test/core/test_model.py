@@ -92,7 +92,18 @@ def test_norms_of_S_and_M_are_held_fixed(fitted):
 def test_parameter_counts_follow_tables_one_and_two(fitted):
     counts = fitted.parameter_counts()
     assert counts['all'] == 4 * 81 + 81 * 4 + 4 * 4 * 4
-    assert counts['ge_1e-3'] <= counts['nonzero'] <= counts['all']
+    values = np.concatenate([fitted.S_.ravel(), fitted.M_.ravel(), fitted.P_.ravel()])
+    assert counts['nonzero'] == np.count_nonzero(values)
+    assert counts['ge_1e-3'] == np.count_nonzero(values >= 1e-3)   # all are >= 0
+    # The non-negativity bounds leave exact zeros (Table I: 1140 of 3483 are nonzero).
+    assert counts['nonzero'] < counts['all']
+    # Known values: exact zeros, entries either side of the threshold, a negative one.
+    known = SNet()
+    known.S_ = np.array([[0.0, 5e-4, 1e-3, 2.0]])
+    known.M_ = np.array([[0.0], [-3e-3]])
+    known.P_ = np.zeros((1, 1, 1))
+    assert known.parameter_counts() == {'all': 7, 'nonzero': 4, 'ge_1e-3': 3}
+    assert known.parameter_counts(threshold=1e-2)['ge_1e-3'] == 1
     paper = SNet()
     paper.S_, paper.M_, paper.P_ = np.ones((9, 225)), np.ones((81, 9)), np.ones((9, 9, 9))
     assert paper.parameter_counts()['all'] == 3483

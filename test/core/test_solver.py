@@ -107,30 +107,28 @@ def test_each_block_step_descends_and_keeps_parameters_nonnegative(block):
         assert np.all(arr >= 0)
 
 
-def test_norm_rescaling_leaves_the_loss_unchanged():
+def test_gauge_rescaling_keeps_the_predictions_and_fixes_the_norms():
     data, st, (X, Y, actions) = _problem(5)
-    before = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    S, M, P = st.S.copy(), st.M.copy(), st.P.copy()
+    start = _direct_loss(S, M, P, X, Y, actions)
+    # The model's gauge: S -> cS with P -> P / c^2 and M -> dM with P -> P / d predict the same.
+    assert _direct_loss(5.0 * S, 0.5 * M, P / 25.0 / 0.5, X, Y, actions) == pytest.approx(
+        start, rel=1e-10)
+    # An uncompensated scaling changes the predictions; gauge_S / gauge_M then fix the norms
+    # and compensate in P, so the predictions of the scaled model are kept.
     st.S *= 3.7
     st.M *= 0.3
+    scaled = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    assert abs(scaled - start) > 0.01 * start
     _solver.gauge_S(st.S, st.P, 2.0)
     _solver.gauge_M(st.M, st.P, 2.0)
     assert np.linalg.norm(st.S) == pytest.approx(2.0)
     assert np.linalg.norm(st.M) == pytest.approx(2.0)
-    # The scaled S and M changed the loss; the normalisation must restore exactly the old
-    # predictions only if P compensates, which we check against a fresh, unscaled copy.
-    data2, st2, _ = _problem(5)
-    ref = _direct_loss(st2.S, st2.M, st2.P, X, Y, actions)
-    assert before == pytest.approx(ref)
-    S, M, P = st.S.copy(), st.M.copy(), st.P.copy()
-    st.S *= 5.0
-    st.P /= 25.0
-    st.M *= 0.5
-    st.P *= 2.0
-    mid = _direct_loss(st.S, st.M, st.P, X, Y, actions)
+    assert _direct_loss(st.S, st.M, st.P, X, Y, actions) == pytest.approx(scaled, rel=1e-10)
+    # A compensated scaling of the start (norms 2) is undone exactly.
+    st.S, st.M, st.P = 5.0 * S, 0.5 * M, P / 12.5
     _solver.gauge_S(st.S, st.P, 2.0)
     _solver.gauge_M(st.M, st.P, 2.0)
-    after = _direct_loss(st.S, st.M, st.P, X, Y, actions)
-    assert after == pytest.approx(mid, rel=1e-10)
     np.testing.assert_allclose(st.S, S)
     np.testing.assert_allclose(st.M, M)
     np.testing.assert_allclose(st.P, P)

@@ -28,11 +28,20 @@ def test_the_context_pins_scipy_blas_to_one_thread_and_restores_it():
 
 
 def test_the_context_is_a_no_op_without_a_bundled_openblas(monkeypatch):
-    monkeypatch.setattr(_threads, '_scipy_openblas_controls', lambda: None)
-    ran = []
-    with _threads.scipy_blas_single_threaded():
-        ran.append(True)
-    assert ran
+    asked = []
+
+    def no_controls():
+        asked.append(True)
+        return None
+
+    monkeypatch.setattr(_threads, '_scipy_openblas_controls', no_controls)
+    with _threads.scipy_blas_single_threaded() as value:
+        assert value is None
+        assert asked == [True]      # it looked for the controls and found none
+    with pytest.raises(RuntimeError, match='boom'):     # errors pass through unchanged
+        with _threads.scipy_blas_single_threaded():
+            raise RuntimeError('boom')
+    assert len(asked) == 2
 
 
 def test_the_joint_solver_runs_inside_the_context(monkeypatch):

@@ -76,3 +76,35 @@ def test_action_id_finds_paper_actions_and_refuses_unknown():
 def test_run_compare_refuses_zero_runs():
     with pytest.raises(ValueError, match='runs'):
         compare.run_compare('xy', **dict(TINY, runs=0))
+
+
+# -- the paper's main outcome --------------------------------------------------------------------
+
+# Large enough for the ranking to hold with a margin: on seeds 0..3 SNet's test RMSE is
+# 0.155-0.157, the linear NNet's 0.171-0.173, the tanh nNNet's 0.167-0.169, identity's 0.216,
+# the oracle warp's 0.100-0.102 (python /tmp/cmp_probe.py-style loop over run_compare).
+RANKED = dict(runs=1, seed=0, environment='texture', n_per_action=20, max_iter=40,
+              env_size=256, tanh_max_iter=200)
+
+
+@pytest.fixture(scope='module')
+def ranked():
+    return compare.run_compare('xy', **RANKED)['models']
+
+
+@pytest.mark.slow
+def test_snet_beats_identity_and_both_nets_and_the_oracle_beats_snet(ranked):
+    rmse = {name: m['rmse_mean'] for name, m in ranked.items()}
+    msg = ', '.join(f'{k} {v:.4f}' for k, v in rmse.items())
+    assert rmse['SNet'] < 0.97 * min(rmse['NNet'], rmse['nNNet']), msg
+    assert rmse['SNet'] < 0.9 * rmse['identity'], msg
+    assert rmse['SNet'] < 0.9 * rmse['patch mean'], msg
+    # The oracle knows the true warp: the upper bound a learned model stays above.
+    assert rmse['oracle warp'] < 0.9 * rmse['SNet'], msg
+
+
+@pytest.mark.slow
+def test_snet_uses_fewer_parameters_than_the_nets(ranked):
+    # Table I's other half: SNet's nonzero parameters are far fewer than the nets' (all used).
+    assert ranked['SNet']['params_all'] < ranked['NNet']['params_all']
+    assert ranked['SNet']['params_nonzero'] < 0.5 * ranked['NNet']['params_nonzero']

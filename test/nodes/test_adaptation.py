@@ -7,10 +7,9 @@ sim (xy flight over 'texture'), collector and learner (``mode: online``, from sc
 three processes over DDS. After the learner has learnt the first environment, the test sets the
 sim's ``environment`` parameter to 'dstripes' through the parameter service. The per-frame
 residual RMSE (``snet/exafference`` ``point.y``, each prediction made before the model learnt
-that triplet) jumps and then comes back down; the test reports after how many triplets it is
-within 10% of its own final level, and of an SNet fitted offline on the new environment's
-triplets of the same run (the issue's criterion; reported, not asserted: a run of this length
-is not always long enough).
+that triplet) jumps and then comes back down. The criterion is asserted: within 10% of an SNet
+fitted offline on the new environment's triplets of the same run, over the last 200 triplets
+(which neither model learnt from before predicting them), and reached before those 200.
 """
 
 import json
@@ -108,13 +107,10 @@ def test_online_learner_recovers_after_the_sim_switches_environment(node_procs, 
     level_after = float(np.sqrt(np.mean(after[-200:] ** 2)))
     jump = float(np.sqrt(np.mean(after[:WINDOW] ** 2)))
     curve = after ** 2
-    k = recovery_triplets(curve, level_after ** 2, tolerance=0.21)   # 10% on the RMSE
     print(f'\nonline learner over the nodes: RMSE {level_before:.4f} on texture before the '
           f'switch, {jump:.4f} in the first {WINDOW} triplets on dstripes, {level_after:.4f} '
-          f'over the last 200 (patch mean {patch:.4f}); within 10% of that level after '
-          f'{k} triplets; update p50 {status["update_ms_p50"]:.2f} ms, p99 '
-          f'{status["update_ms_p99"]:.2f} ms per call, {status["mean_update_batch"]:.2f} '
-          f'triplets per call, {status.get("n_dropped_pending")} dropped')
+          f'over the last 200 (patch mean {patch:.4f}); {status["mean_update_batch"]:.2f} '
+          f'triplets per update call, {status.get("n_dropped_pending")} dropped')
     # Reference: an SNet fitted offline on the new environment's triplets (all but the last
     # 200), scored on the last 200, which the online learner predicted before learning them.
     fit_t = [t for t in after_t[:-200] if t in triplets and t - DT_NS >= since]
@@ -128,11 +124,13 @@ def test_online_learner_recovers_after_the_sim_switches_environment(node_procs, 
     reference = offline.rmse(np.stack([triplets[t].i0 for t in test_t]),
                              np.stack([triplets[t].i1 for t in test_t]),
                              np.array([triplets[t].action for t in test_t]))
-    k_ref = recovery_triplets(curve, reference ** 2, tolerance=0.21)
+    k_ref = recovery_triplets(curve, reference ** 2, tolerance=0.21)   # 10% on the RMSE
     print(f'offline SNet on {len(fit_t)} dstripes triplets: RMSE {reference:.4f} on the last '
           f'200; the online curve is within 10% of it after {k_ref} triplets')
     blocks = [float(np.sqrt(np.mean(after[i:i + 50] ** 2))) for i in range(0, len(after), 50)]
     print('RMSE per 50 triplets after the switch: ' + ' '.join(f'{b:.3f}' for b in blocks))
     assert jump > 1.15 * level_after         # the switch shows
     assert level_after < patch               # and the new environment is learnt
-    assert k is not None and k < N_AFTER - 200
+    # The issue's criterion: as good as the offline SNet to within 10%, and reached in time.
+    assert level_after <= 1.10 * reference, (level_after, reference)
+    assert k_ref is not None and k_ref <= N_AFTER - 200, k_ref

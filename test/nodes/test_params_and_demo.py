@@ -7,10 +7,12 @@ import py_compile
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 
 from snet_ros.nodes import collector_node, learner_node, sim_node
+from snet_ros.tools.inspect_model import load_any_model
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
@@ -37,18 +39,35 @@ def test_launch_file_compiles():
     py_compile.compile(str(REPO_ROOT / 'launch' / 'snet.launch.py'), doraise=True)
 
 
-@pytest.mark.slow
-def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
+def _demo(tmp_path, *args, duration, timeout):
+    model_path = tmp_path / 'm.npz'
     proc = subprocess.run(
-        [sys.executable, '-m', 'snet_ros.tools.demo', '--duration', '12', '--print-every',
-         '2', '--model-path', str(tmp_path / 'm.npz')], capture_output=True, text=True,
-        timeout=90, cwd=REPO_ROOT)
+        [sys.executable, '-m', 'snet_ros.tools.demo', '--duration', str(duration),
+         '--print-every', '2', '--model-path', str(model_path), *args], capture_output=True,
+        text=True, timeout=timeout, cwd=REPO_ROOT)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert f'ROS_DOMAIN_ID={ros_domain_id}' in proc.stdout
     lines = [line for line in proc.stdout.splitlines() if 'collector:' in line]
     assert lines and 'learner:' in lines[-1]
     assert ' 0 triplets' not in lines[-1]
-    assert 'snet-inspect' in proc.stdout or 'no model was saved' in proc.stdout
+    return proc.stdout, model_path
+
+
+@pytest.mark.slow
+def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
+    # 12 s at 20 frames/s is under the batch learner's 250 triplets: it must say so.
+    out, model_path = _demo(tmp_path, duration=12, timeout=90)
+    assert f'ROS_DOMAIN_ID={ros_domain_id}' in out
+    assert 'no model was saved' in out and 'snet-inspect' not in out
+    assert not model_path.exists()
+
+
+@pytest.mark.slow
+def test_demo_in_online_mode_saves_the_model_it_names(ros_domain_id, tmp_path):
+    # The online learner starts after 100 triplets and checkpoints on Ctrl-C.
+    out, model_path = _demo(tmp_path, '--mode', 'online', duration=30, timeout=120)
+    assert f'model in {model_path}' in out and f'snet-inspect {model_path}' in out, out
+    model, _ = load_any_model(model_path)
+    assert model.S_.shape == (6, 81) and np.all(np.isfinite(model.P_))
 
 
 def test_demo_progress_splits_exafference_by_the_sims_object():
