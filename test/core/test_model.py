@@ -9,6 +9,7 @@ import zipfile
 import numpy as np
 import pytest
 
+from snet_ros.core.baselines import PatchMeanPredictor
 from snet_ros.core.errors import ConvergenceWarning, ModelFileError, NotFittedError
 from snet_ros.core.model import SNet
 from snet_ros.sim import ACT_XY, make_environment, make_splits
@@ -247,3 +248,22 @@ def test_warm_start_continues_from_the_fitted_parameters(fitted, xy_splits):
     wrong.S_, wrong.M_, wrong.P_ = fitted.S_, fitted.M_, fitted.P_
     with pytest.raises(ValueError, match=r'warm_start.*S_ has shape'):
         wrong.fit(*train.as_fit_args())
+
+
+def test_a_full_plain_solver_fit_descends_every_iteration_and_learns(xy_splits):
+    # Algorithm 1 with one projected gradient step per block: each step is line-searched and the
+    # renormalisation keeps the predictions, so the training RMSE never goes up.
+    train, val, test = xy_splits
+    model = SNet(n_sensors=4, n_motors=4, solver='plain', max_iter=300, patience=10,
+                 random_state=0)
+    with pytest.warns(ConvergenceWarning, match='max_iter=300'):
+        model.fit(*train.as_fit_args(), validation=val.as_fit_args())
+    assert model.n_iter_ == len(model.history_) == 300
+    train_rmse = np.array([h['train_rmse'] for h in model.history_])
+    assert np.all(np.diff(train_rmse) <= 1e-12 * train_rmse[:-1])
+    assert train_rmse[-1] < 0.97 * train_rmse[0]
+    for arr in (model.S_, model.M_, model.P_):
+        assert np.all(arr >= 0)
+    assert np.linalg.norm(model.S_) == pytest.approx(2.0)
+    patch_mean = PatchMeanPredictor().fit(*train.as_fit_args()).rmse(*test.as_fit_args())
+    assert model.rmse(*test.as_fit_args()) < 0.98 * patch_mean
