@@ -15,7 +15,6 @@ from std_msgs.msg import String
 
 from snet_ros.core.model import SNet
 from snet_ros.io.triplet_msg import decode
-from snet_ros.viz.maps import contiguous_rfs
 
 pytestmark = pytest.mark.slow
 
@@ -62,14 +61,6 @@ def flight_run(node_procs, listener, installed, tmp_path, json_status):
     n_before = len(listener.got('snet/exafference'))
     listener.wait_for(lambda: len(listener.got('snet/exafference')) >= n_before + N_EVAL, 90,
                       f'{N_EVAL} scored triplets', node_procs)
-    # About one training in five on 250 triplets leaves an RF in two pieces; then a later
-    # training (on more triplets) is the one whose map is checked, up to three more.
-    for _ in range(3):
-        if contiguous_rfs(SNet.load(model_path).S_, (9, 9)):
-            break
-        n_trainings = json_status(listener.got('snet/status'))['n_trainings']
-        listener.wait_for(lambda: json_status(listener.got('snet/status')).get(
-            'n_trainings', 0) > n_trainings, 120, 'the next training', node_procs)
     for name in ('sim', 'collector', 'learner'):
         assert node_procs.alive(name), node_procs.log(name)
     node_procs.stop_all()
@@ -113,10 +104,13 @@ def test_three_installed_nodes_learn_predict_and_score_exafference(flight_run):
     print(f'exafference ROC AUC {auc:.3f} on {len(labels)} frames ({labels.sum()} with object)')
     assert auc >= 0.9
 
-    # The published RF map is an rgb8 image and the checkpointed RFs are contiguous.
+    # The published RF map is an rgb8 image of the checkpointed model's 9x9 retina (16 px per
+    # pixel). Whether one training's RFs are contiguous is a rate, not a certainty (about 9 in
+    # 10 at this size): test/experiments/test_contiguity.py asserts it over a fixed number.
     assert run['rf_maps'] and run['rf_maps'][-1].encoding == 'rgb8'
+    assert (run['rf_maps'][-1].height, run['rf_maps'][-1].width) == (9 * 16, 9 * 16)
     model = SNet.load(run['model_path'])
-    assert contiguous_rfs(model.S_, (9, 9))
+    assert model.S_.shape == (6, 81) and model.retina_shape_ == (9, 9)
 
 
 def _roc_auc(scores, labels):
