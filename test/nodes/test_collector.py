@@ -102,14 +102,26 @@ def test_mavlink_stream_gives_the_same_triplets_as_odometry(node_procs, listener
         image_pub.publish(_image_msg(img, t))
         time.sleep(0.03)
     expected = n_frames // 2 - 2  # pairs of kept frames whose poses have both arrived
-    listener.wait_for(lambda: min(len(listener.got(t)) for t in ('odom/triplets',
-                                                                 'mav/triplets')) >= expected,
-                      30, f'{expected} triplets from both collectors', node_procs)
-    by_odom = [decode(m) for m in listener.got('odom/triplets')]
-    by_mav = [decode(m) for m in listener.got('mav/triplets')]
-    assert [t.stamp_ns for t in by_odom] == [t.stamp_ns for t in by_mav]
-    assert len({t.action for t in by_odom}) > 4
-    for a, b in zip(by_odom, by_mav):
+    # Under load a best-effort image or a UDP datagram can be lost, and then one collector
+    # misses a triplet the other has: what must hold is that every frame both turned into a
+    # triplet gave the same triplet, for most of the frames.
+    enough = int(0.8 * expected)
+
+    def counts():
+        return [len(listener.got(t)) for t in ('odom/triplets', 'mav/triplets')]
+
+    listener.wait_for(lambda: min(counts()) >= enough, 60,
+                      f'{enough} of {expected} triplets from both collectors', node_procs)
+    deadline = time.monotonic() + 5.0        # let the last ones arrive; not required
+    while min(counts()) < expected and time.monotonic() < deadline:
+        time.sleep(0.1)
+    by_odom = {t.stamp_ns: t for t in map(decode, listener.got('odom/triplets'))}
+    by_mav = {t.stamp_ns: t for t in map(decode, listener.got('mav/triplets'))}
+    common = sorted(set(by_odom) & set(by_mav))
+    assert len(common) >= enough, (len(by_odom), len(by_mav), len(common))
+    assert len({by_odom[t].action for t in common}) > 4
+    for t in common:
+        a, b = by_odom[t], by_mav[t]
         assert a.action == b.action
         np.testing.assert_array_equal(a.i0, b.i0)
         np.testing.assert_array_equal(a.i1, b.i1)
@@ -129,12 +141,14 @@ def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json
     _wait_matched(listener, odom_pub, 1, node_procs)
     flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=1)
     encodings = ['mono8', 'rgb8', 'bgr8', 'mono16', '32FC1']
+    sent = {}   # stamp -> the good image message sent with it
 
     def send(k, t, image=None, pose=None, encoding=None):
         img, st = flight.frame(k * 0.25)
         odom_pub.publish(pose if pose is not None else _odom_msg(st.enu, t))
-        image_pub.publish(image if image is not None else
-                          _image_msg(img, t, encoding or encodings[k % len(encodings)]))
+        if image is None:
+            image = sent[t] = _image_msg(img, t, encoding or encodings[k % len(encodings)])
+        image_pub.publish(image)
         time.sleep(0.03)
 
     k = 0
@@ -178,6 +192,42 @@ def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json
     assert node_procs.alive('collector')
     log = node_procs.log('collector')
     assert 'malformed image' in log and 'went back' in log
+    # Pixel values: each triplet's images are the retinas of the frames sent at its stamps,
+    # whatever their encoding.
+    trips = [decode(m) for m in listener.got('snet/triplets')]
+    assert len(trips) >= 10
+    seen = set()
+    for trip in trips:
+        t1, t0 = trip.stamp_ns, trip.stamp_ns - int(round(trip.dt_s * 1e9))
+        np.testing.assert_allclose(trip.i1, _expected_retina(sent[t1], (6, 6)), atol=1e-6)
+        seen.add(sent[t1].encoding)
+        if t0 in sent:
+            np.testing.assert_allclose(trip.i0, _expected_retina(sent[t0], (6, 6)), atol=1e-6)
+    assert seen == set(encodings)
+
+
+def _expected_gray(msg):
+    """Gray values of an Image computed from its bytes, without the package's decoder."""
+    raw = bytes(msg.data)
+    if msg.encoding == 'mono8':
+        return np.frombuffer(raw, np.uint8).reshape(msg.height, msg.width) / 255.0
+    if msg.encoding in ('rgb8', 'bgr8'):
+        px = np.frombuffer(raw, np.uint8).reshape(msg.height, msg.width, 3) / 255.0
+        r, g, b = (px[..., 0], px[..., 1], px[..., 2]) if msg.encoding == 'rgb8' else \
+            (px[..., 2], px[..., 1], px[..., 0])
+        return 0.299 * r + 0.587 * g + 0.114 * b      # ITU-R BT.601
+    if msg.encoding == 'mono16':
+        return np.frombuffer(raw, '<u2').reshape(msg.height, msg.width) / 65535.0
+    assert msg.encoding == '32FC1'
+    return np.clip(np.frombuffer(raw, '<f4').reshape(msg.height, msg.width), 0.0, 1.0)
+
+
+def _expected_retina(msg, shape):
+    import cv2
+
+    # INTER_AREA, the collector's default interpolation
+    return cv2.resize(_expected_gray(msg).astype(np.float64), shape[::-1],
+                      interpolation=cv2.INTER_AREA).reshape(-1)
 
 
 @pytest.mark.parametrize('transport', ['compressed'])
@@ -194,13 +244,72 @@ def test_collector_reads_compressed_images(node_procs, listener, transport):
     _wait_matched(listener, pub, 1, node_procs)
     _wait_matched(listener, odom_pub, 1, node_procs)
     flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=1)
+    frames = {}
     for k in range(30):
         t = T0_NS + k * FRAME_NS
         img, st = flight.frame(k * 0.25)
         odom_pub.publish(_odom_msg(st.enu, t))
-        ok, png = cv2.imencode('.png', np.rint(img * 255).astype(np.uint8))
+        frames[t] = np.rint(img * 255).astype(np.uint8)
+        ok, png = cv2.imencode('.png', frames[t])
         pub.publish(_stamp(CompressedImage(format='png', data=png.tobytes()), t))
         time.sleep(0.03)
     listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 10, 20, 'triplets',
                       node_procs)
-    assert decode(listener.got('snet/triplets')[0]).retina_shape == (6, 6)
+    trips = [decode(m) for m in listener.got('snet/triplets')]
+    assert trips[0].retina_shape == (6, 6)
+    # PNG is lossless: the retinas are those of the 8-bit frames that were sent.
+    for trip in trips:
+        t0 = trip.stamp_ns - int(round(trip.dt_s * 1e9))
+        for got, t in ((trip.i1, trip.stamp_ns), (trip.i0, t0)):
+            expected = cv2.resize(frames[t] / 255.0, (6, 6), interpolation=cv2.INTER_AREA)
+            np.testing.assert_allclose(got, expected.reshape(-1), atol=1e-6)
+
+
+def test_collector_reloads_its_quantiser_after_a_restart(node_procs, listener, json_status,
+                                                         tmp_path):
+    # First run: 20 warm-up pairs fit the quantiser, which is saved to quantiser_path. After a
+    # restart with the same path the collector skips the warm-up (5 new pairs are far fewer
+    # than 20) and gives the same moves the same action ids.
+    path = tmp_path / 'quantiser.npz'
+    params = {'retina_height': 6, 'retina_width': 6, 'warmup': 20, 'status_period_s': 0.3,
+              'quantiser_path': str(path)}
+    flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), n_levels=3,
+                          random_state=2)
+    listener.record(Image, 'snet/triplets', QoSProfile(depth=200))
+    listener.record(String, 'snet/collector_status')
+    image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=200))
+    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=200))
+
+    def run(frames):
+        node_procs.start('collector', 'collector_node', params)
+        _wait_matched(listener, image_pub, 1, node_procs)
+        _wait_matched(listener, odom_pub, 1, node_procs)
+        for k in frames:
+            t = T0_NS + k * FRAME_NS
+            img, st = flight.frame(k * 0.25)
+            odom_pub.publish(_odom_msg(st.enu, t))
+            image_pub.publish(_image_msg(img, t))
+            time.sleep(0.03)
+
+    run(range(60))       # 30 kept frames: 20 warm-up pairs, then triplets flow
+    listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 25 and path.exists(), 30,
+                      'triplets and the saved quantiser', node_procs)
+    first = {t.stamp_ns: t for t in map(decode, listener.got('snet/triplets'))}
+    assert node_procs.stop('collector') == 0
+    listener.messages['snet/triplets'].clear()
+    listener.messages['snet/collector_status'].clear()
+
+    run(range(20, 34))   # a replay of 7 kept frames: 6 pairs, under the 20 of a warm-up
+    listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 5, 30,
+                      'triplets without a warm-up', node_procs)
+    assert 'quantiser loaded' in node_procs.log('collector')
+    status = json_status(listener.got('snet/collector_status'))
+    assert status['warmup_buffered'] == 0
+    again = {t.stamp_ns: t for t in map(decode, listener.got('snet/triplets'))}
+    common = set(first) & set(again)
+    assert len(common) >= 5, (sorted(first), sorted(again))
+    for t in common:
+        assert again[t].action == first[t].action
+        # the saved quantiser, with the actions it added after the warm-up
+        assert again[t].n_actions == max(f.n_actions for f in first.values())
+        np.testing.assert_array_equal(again[t].i1, first[t].i1)

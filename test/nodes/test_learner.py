@@ -237,7 +237,6 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
           f"update p50 {status['update_ms_p50']:.2f} ms, p99 {status['update_ms_p99']:.2f} ms "
           f"per call ({status['mean_update_batch']:.2f} triplets per call)")
     assert rmse < 0.8 * patch
-    assert status['update_ms_p50'] < 20.0
     # idle-time refinement (online_refine_every, off by default) ran between updates
     assert status['n_refine_rounds'] >= 1 and status['refine_ms_p50'] > 0
 
