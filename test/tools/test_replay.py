@@ -237,6 +237,72 @@ def test_replay_strips_ros_arguments(ardrone_bag, tmp_path, capsys):
     assert code == 0, err
 
 
+def _npz_arrays(path):
+    with np.load(path, allow_pickle=False) as data:
+        return {key: data[key] for key in data.files}
+
+
+def test_replay_of_a_ros2_sqlite3_bag_gives_the_triplets_of_the_same_mcap_bag(mcap_bag,
+                                                                              tmp_path, capsys):
+    # The same messages, byte for byte, in the other ROS 2 storage (.db3).
+    from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+
+    db3 = tmp_path / 'flight_db3'
+    with Reader(mcap_bag) as reader, Writer(db3, version=9,
+                                            storage_plugin=StoragePlugin.SQLITE3) as writer:
+        ts = get_typestore(Stores.ROS2_JAZZY)
+        conns = {c.topic: writer.add_connection(c.topic, c.msgtype, typestore=ts)
+                 for c in reader.connections}
+        for conn, t_ns, raw in reader.messages():
+            writer.write(conns[conn.topic], t_ns, raw)
+    assert list(db3.glob('*.db3'))
+    reports = {}
+    for name, path in (('mcap', mcap_bag), ('db3', db3)):
+        code, stdout, err = run([path, '--out', tmp_path / name, '--json', *FAST], capsys)
+        assert code == 0, err
+        reports[name] = json.loads(stdout)
+    assert reports['db3']['n_triplets'] == reports['mcap']['n_triplets'] == 40
+    assert reports['db3']['recording']['kind'] == 'rosbag'
+    assert reports['db3']['recording']['motion_type'] == 'nav_msgs/msg/Odometry'
+    mcap, sqlite = (_npz_arrays(tmp_path / name / 'triplets.npz') for name in ('mcap', 'db3'))
+    assert mcap.keys() == sqlite.keys()
+    for key in mcap:
+        np.testing.assert_array_equal(sqlite[key], mcap[key], err_msg=key)
+
+
+def test_replay_of_a_csv_log_with_image_files(env, tmp_path, capsys):
+    # 20 s of the sample flight at 4 frames/s: PNG frames and ENU poses in a CSV.
+    import cv2
+
+    flight = samples.simulate_flight(20.0)
+    times = np.arange(81) * 0.25
+    folder = tmp_path / 'log'
+    (folder / 'frames').mkdir(parents=True)
+    rows = ['t,image,x,y,z,yaw']
+    for k, img in enumerate(samples.render_frames(flight, times, env)):
+        name = f'frames/{k:06d}.png'
+        assert cv2.imwrite(str(folder / name), img)
+        x, y, z, yaw = (float(v) for v in flight.pose(times[k]))
+        rows.append(f'{times[k]:.3f},{name},{x!r},{y!r},{z!r},{yaw!r}')
+    (folder / 'log.csv').write_text('\n'.join(rows) + '\n')
+    out = tmp_path / 'out'
+    code, stdout, err = run([folder / 'log.csv', '--out', out, '--json', *FAST], capsys)
+    assert code == 0, err
+    report = json.loads(stdout)
+    assert report['recording']['kind'] == 'csv'
+    assert report['recording']['n_images'] == 81
+    assert report['n_triplets'] == 40                 # 20 s at dt 0.5 s
+    assert 1 < report['n_actions'] <= 4 ** 4
+    model, quantiser, _ = load_replay_model(out / 'model.npz')
+    assert model.n_pixels_ == 225 and model.n_actions_ == quantiser.n_actions_
+    trips = _npz_arrays(out / 'triplets.npz')
+    # i1 of the first triplet is frame 2 (t = 0.5 s) on the 15x15 retina.
+    first = cv2.imread(str(folder / 'frames/000002.png'), cv2.IMREAD_GRAYSCALE) / 255.0
+    expected = cv2.resize(first, (15, 15), interpolation=cv2.INTER_AREA).reshape(-1)
+    i1 = next(v for k, v in trips.items() if k.lower() == 'i1')
+    np.testing.assert_allclose(i1[0], expected, atol=1e-6)
+
+
 @pytest.mark.parametrize('name', [samples.ARDRONE_BAG, samples.MCAP_BAG])
 def test_shipped_sample_bags_replay_out_of_the_box(name, tmp_path, capsys):
     path = REPO / 'bags' / name
