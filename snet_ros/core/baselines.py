@@ -26,7 +26,7 @@ import scipy.linalg
 import scipy.optimize
 
 from ._threads import scipy_blas_single_threaded
-from .base import PredictorMixin
+from .base import PredictorMixin, json_params
 from .errors import ConvergenceWarning
 from .metrics import rmse
 from .persistence import load_npz, save_npz_atomic
@@ -309,6 +309,14 @@ class _NNet(PredictorMixin):
 
     _activation = 'linear'
     _kind = None
+    _PARAM_NAMES = ()
+
+    def get_params(self):
+        """Return the constructor's keyword arguments, JSON-friendly (a Generator seed: None).
+
+        ``type(net)(**net.get_params())`` is an unfitted copy that fits to the same network.
+        """
+        return json_params(self, self._PARAM_NAMES)
 
     def _check_fit_args(self, I0, I1, actions, validation):
         caller = f'{type(self).__name__}.fit'
@@ -428,6 +436,7 @@ class LinearNNet(_NNet):
 
     _activation = 'linear'
     _kind = 'snet_ros.LinearNNet'
+    _PARAM_NAMES = ('n_hidden', 'n_actions')
 
     def __init__(self, n_hidden=9, n_actions=None):
         self.n_hidden = n_hidden
@@ -508,6 +517,8 @@ class TanhNNet(_NNet):
 
     _activation = 'tanh'
     _kind = 'snet_ros.TanhNNet'
+    _PARAM_NAMES = ('n_hidden', 'n_actions', 'max_iter', 'tol', 'patience', 'check_every',
+                    'random_state', 'init')
 
     def __init__(self, n_hidden=9, n_actions=None, max_iter=3000, tol=1e-7, patience=25,
                  check_every=20, random_state=0, init='random'):

@@ -35,6 +35,29 @@ _ALTERNATING_START = 10
 _VERSION = 1
 
 
+def _content_ranks(images, chunk=8192):
+    """Rank of each row of ``images`` in byte order; equal rows share a rank."""
+    images = np.ascontiguousarray(images)
+    rows = images.view(np.dtype((np.void, images.dtype.itemsize * images.shape[1]))).ravel()
+    order = np.argsort(rows, kind='stable')
+    new = np.ones(len(order), dtype=np.int64)
+    for start in range(1, len(order), chunk):      # in chunks: no copy of all the images
+        stop = min(start + chunk, len(order))
+        new[start:stop] = rows[order[start:stop]] != rows[order[start - 1:stop - 1]]
+    ranks = np.empty(len(order), dtype=np.int64)
+    ranks[order] = np.cumsum(new)
+    return ranks
+
+
+def _canonical_order(I0, I1, actions):
+    """Row order that sorts triplets by action, then by the content of I0, then of I1.
+
+    Any permutation of the same triplets gets the same sorted data (identical triplets are
+    interchangeable), so the fit that follows is the same to the last bit.
+    """
+    return np.lexsort((_content_ranks(I1), _content_ranks(I0), actions))
+
+
 class SNet(PredictorMixin):
     """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
 
@@ -243,10 +266,21 @@ class SNet(PredictorMixin):
         Returns
         -------
         self
+
+        Notes
+        -----
+        The fit depends on the set of triplets, not on their order: they are sorted by action
+        and content first (so are the validation triplets), and a shuffled copy of the data
+        fits to the same model, bit for bit.
         """
         caller = 'SNet.fit'
         self._check_params(caller)
         I0, I1, actions = check_triplets(I0, I1, actions, caller, n_actions=self.n_actions)
+        # The fit depends on the set of triplets, not on their order: the solver sums the
+        # images in float32 in the order given and its L-BFGS-B steps amplify the rounding (a
+        # bound met one step earlier), so a shuffled copy of the data would end elsewhere.
+        order = _canonical_order(I0, I1, actions)
+        I0, I1, actions = I0[order], I1[order], actions[order]
         n_actions = int(self.n_actions or actions.max() + 1)
         warm = self.warm_start and getattr(self, 'S_', None) is not None
         if self.init == 'correlation' and self.n_sensors > I0.shape[1] and not warm:
@@ -261,6 +295,8 @@ class SNet(PredictorMixin):
                 raise ValueError(msg)
             V0, V1, va = check_triplets(*validation, caller, n_pixels=I0.shape[1],
                                         n_actions=n_actions, suffix='_val')
+            order = _canonical_order(V0, V1, va)
+            V0, V1, va = V0[order], V1[order], va[order]
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
         settings = self._settings(n_actions, I0.shape[1])

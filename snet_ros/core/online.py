@@ -90,6 +90,11 @@ class OnlineSNet(PredictorMixin):
     M blocks of the forgotten loss (see the module docstring), and every ``s_every`` triplets
     ``s_steps`` L-BFGS-B iterations on S over the weighted buffer.
 
+    Unlike :class:`SNet`, the model depends on the order of the triplets: that order is the
+    data of a stream (forgetting weighs recent triplets more, and the warm-up and the S steps
+    follow the count of triplets seen). Only within one :meth:`partial_fit` call with
+    ``forgetting=1`` is the order free, since every buffered triplet then weighs the same.
+
     Parameters
     ----------
     n_sensors : int, default=9

@@ -268,8 +268,9 @@ def test_collector_reads_compressed_images(node_procs, listener, transport):
 def test_collector_reloads_its_quantiser_after_a_restart(node_procs, listener, json_status,
                                                          tmp_path):
     # First run: 20 warm-up pairs fit the quantiser, which is saved to quantiser_path. After a
-    # restart with the same path the collector skips the warm-up (5 new pairs are far fewer
-    # than 20) and gives the same moves the same action ids.
+    # restart with the same path the collector skips the warm-up (11 new pairs are fewer than
+    # 20) and gives the same moves the same action ids. Frames come every dt (0.5 s), so every
+    # frame is kept whichever one a run sees first (a best-effort frame can be lost).
     path = tmp_path / 'quantiser.npz'
     params = {'retina_height': 6, 'retina_width': 6, 'warmup': 20, 'status_period_s': 0.3,
               'quantiser_path': str(path)}
@@ -285,13 +286,13 @@ def test_collector_reloads_its_quantiser_after_a_restart(node_procs, listener, j
         _wait_matched(listener, image_pub, 1, node_procs)
         _wait_matched(listener, odom_pub, 1, node_procs)
         for k in frames:
-            t = T0_NS + k * FRAME_NS
-            img, st = flight.frame(k * 0.25)
+            t = T0_NS + k * 500_000_000
+            img, st = flight.frame(k * 0.5)
             odom_pub.publish(_odom_msg(st.enu, t))
             image_pub.publish(_image_msg(img, t))
             time.sleep(0.03)
 
-    run(range(60))       # 30 kept frames: 20 warm-up pairs, then triplets flow
+    run(range(40))       # 39 pairs: 20 for the warm-up, then triplets flow
     listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 25 and path.exists(), 30,
                       'triplets and the saved quantiser', node_procs)
     first = {t.stamp_ns: t for t in map(decode, listener.got('snet/triplets'))}
@@ -299,17 +300,18 @@ def test_collector_reloads_its_quantiser_after_a_restart(node_procs, listener, j
     listener.messages['snet/triplets'].clear()
     listener.messages['snet/collector_status'].clear()
 
-    run(range(20, 34))   # a replay of 7 kept frames: 6 pairs, under the 20 of a warm-up
+    run(range(10, 22))   # a replay of 12 frames: 11 pairs, under the 20 of a warm-up
     listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 5, 30,
                       'triplets without a warm-up', node_procs)
     assert 'quantiser loaded' in node_procs.log('collector')
-    status = json_status(listener.got('snet/collector_status'))
-    assert status['warmup_buffered'] == 0
+    listener.wait_for(lambda: 'warmup_buffered' in json_status(
+        listener.got('snet/collector_status')), 10, 'a status', node_procs)
+    assert json_status(listener.got('snet/collector_status'))['warmup_buffered'] == 0
     again = {t.stamp_ns: t for t in map(decode, listener.got('snet/triplets'))}
     common = set(first) & set(again)
     assert len(common) >= 5, (sorted(first), sorted(again))
+    n_actions = max(f.n_actions for f in first.values())   # with the ids added after warm-up
     for t in common:
         assert again[t].action == first[t].action
-        # the saved quantiser, with the actions it added after the warm-up
-        assert again[t].n_actions == max(f.n_actions for f in first.values())
+        assert again[t].n_actions == n_actions
         np.testing.assert_array_equal(again[t].i1, first[t].i1)
