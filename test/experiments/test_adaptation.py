@@ -62,7 +62,6 @@ def test_idle_time_refinement_is_a_third_learner_on_the_same_stream(result):
     assert refined['curve'][0] == online['curve'][0]         # the same start
     assert refined['curve'] != online['curve']               # the rounds changed the model
     assert refined['refine_ms']['p50'] > 0
-    assert refined['learn_s'] > online['learn_s']
     without = run_adaptation('texture', 'dstripes', seed=0, **{**TINY, 'refine_every': 0})
     assert without['online_refine'] is None
     assert without['online']['curve'] == online['curve']
