@@ -48,14 +48,14 @@ def _demo(tmp_path, *args, duration, timeout):
     assert proc.returncode == 0, proc.stdout + proc.stderr
     lines = [line for line in proc.stdout.splitlines() if 'collector:' in line]
     assert lines and 'learner:' in lines[-1]
-    assert ' 0 triplets' not in lines[-1]
-    return proc.stdout, model_path
+    return proc.stdout, lines[-1], model_path
 
 
 @pytest.mark.slow
 def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
-    # 12 s at 20 frames/s is under the batch learner's 250 triplets: it must say so.
-    out, model_path = _demo(tmp_path, duration=12, timeout=90)
+    # 12 s at 20 frames/s is under the batch learner's 250 triplets: it must say so. (Whether
+    # triplets flow within 12 s depends on the machine's load; the online test checks that.)
+    out, _, model_path = _demo(tmp_path, duration=12, timeout=90)
     assert f'ROS_DOMAIN_ID={ros_domain_id}' in out
     assert 'no model was saved' in out and 'snet-inspect' not in out
     assert not model_path.exists()
@@ -64,7 +64,8 @@ def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id,
 @pytest.mark.slow
 def test_demo_in_online_mode_saves_the_model_it_names(ros_domain_id, tmp_path):
     # The online learner starts after 100 triplets and checkpoints on Ctrl-C.
-    out, model_path = _demo(tmp_path, '--mode', 'online', duration=30, timeout=120)
+    out, last, model_path = _demo(tmp_path, '--mode', 'online', duration=30, timeout=120)
+    assert ' 0 triplets' not in last and ' 0 received' not in last, last
     assert f'model in {model_path}' in out and f'snet-inspect {model_path}' in out, out
     model, _ = load_any_model(model_path)
     assert model.S_.shape == (6, 81) and np.all(np.isfinite(model.P_))
