@@ -121,7 +121,7 @@ pip_install() {
         exit 1
     fi
 }
-log "installing pinned pip and setuptools"
+log "installing pip and setuptools (${CONSTRAINTS##*/})"
 pip_install --upgrade pip setuptools
 log "installing ROS 2 Jazzy wheels, colcon and pytest"
 pip_install "${ROS_PACKAGES[@]}"
