@@ -9,6 +9,7 @@ import zipfile
 import numpy as np
 import pytest
 
+from snet_ros.core.baselines import PatchMeanPredictor
 from snet_ros.core.errors import ConvergenceWarning, ModelFileError, NotFittedError
 from snet_ros.core.model import SNet
 from snet_ros.sim import ACT_XY, make_environment, make_splits
@@ -92,7 +93,18 @@ def test_norms_of_S_and_M_are_held_fixed(fitted):
 def test_parameter_counts_follow_tables_one_and_two(fitted):
     counts = fitted.parameter_counts()
     assert counts['all'] == 4 * 81 + 81 * 4 + 4 * 4 * 4
-    assert counts['ge_1e-3'] <= counts['nonzero'] <= counts['all']
+    values = np.concatenate([fitted.S_.ravel(), fitted.M_.ravel(), fitted.P_.ravel()])
+    assert counts['nonzero'] == np.count_nonzero(values)
+    assert counts['ge_1e-3'] == np.count_nonzero(values >= 1e-3)   # all are >= 0
+    # The non-negativity bounds leave exact zeros (Table I: 1140 of 3483 are nonzero).
+    assert counts['nonzero'] < counts['all']
+    # Known values: exact zeros, entries either side of the threshold, a negative one.
+    known = SNet()
+    known.S_ = np.array([[0.0, 5e-4, 1e-3, 2.0]])
+    known.M_ = np.array([[0.0], [-3e-3]])
+    known.P_ = np.zeros((1, 1, 1))
+    assert known.parameter_counts() == {'all': 7, 'nonzero': 4, 'ge_1e-3': 3}
+    assert known.parameter_counts(threshold=1e-2)['ge_1e-3'] == 1
     paper = SNet()
     paper.S_, paper.M_, paper.P_ = np.ones((9, 225)), np.ones((81, 9)), np.ones((9, 9, 9))
     assert paper.parameter_counts()['all'] == 3483
@@ -236,3 +248,22 @@ def test_warm_start_continues_from_the_fitted_parameters(fitted, xy_splits):
     wrong.S_, wrong.M_, wrong.P_ = fitted.S_, fitted.M_, fitted.P_
     with pytest.raises(ValueError, match=r'warm_start.*S_ has shape'):
         wrong.fit(*train.as_fit_args())
+
+
+def test_a_full_plain_solver_fit_descends_every_iteration_and_learns(xy_splits):
+    # Algorithm 1 with one projected gradient step per block: each step is line-searched and the
+    # renormalisation keeps the predictions, so the training RMSE never goes up.
+    train, val, test = xy_splits
+    model = SNet(n_sensors=4, n_motors=4, solver='plain', max_iter=300, patience=10,
+                 random_state=0)
+    with pytest.warns(ConvergenceWarning, match='max_iter=300'):
+        model.fit(*train.as_fit_args(), validation=val.as_fit_args())
+    assert model.n_iter_ == len(model.history_) == 300
+    train_rmse = np.array([h['train_rmse'] for h in model.history_])
+    assert np.all(np.diff(train_rmse) <= 1e-12 * train_rmse[:-1])
+    assert train_rmse[-1] < 0.97 * train_rmse[0]
+    for arr in (model.S_, model.M_, model.P_):
+        assert np.all(arr >= 0)
+    assert np.linalg.norm(model.S_) == pytest.approx(2.0)
+    patch_mean = PatchMeanPredictor().fit(*train.as_fit_args()).rmse(*test.as_fit_args())
+    assert model.rmse(*test.as_fit_args()) < 0.98 * patch_mean

@@ -11,15 +11,12 @@ import os
 import signal
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import numpy as np
-import pytest
 from rclpy.qos import QoSProfile
 
 from snet_ros.io.images import image_fields
-
-_msgs = pytest.importorskip('diagnostic_msgs.msg')
-DiagnosticArray, DiagnosticStatus = _msgs.DiagnosticArray, _msgs.DiagnosticStatus
-from snet_ros.nodes import _diagnostics as _diag  # noqa: E402 -- needs diagnostic_msgs
+from snet_ros.nodes import _diagnostics as _diag
 
 OK, WARN, ERROR = DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR
 LEVEL = {OK: 'OK', WARN: 'WARN', ERROR: 'ERROR', DiagnosticStatus.STALE: 'STALE'}
