@@ -22,8 +22,8 @@ collector:
     retina_width: 15
     # resize of the frame to the retina: area or bilinear
     interpolation: 'area'
-    # frame of (dx, dy): 'world' (the paper) or 'body' (heading frame)
-    frame: 'world'
+    # frame of (dx, dy): 'body' (heading frame: what a body-fixed camera sees) or 'world'
+    frame: 'body'
     # k-means bins per motion axis (dx, dy, dz, dyaw)
     n_bins: 4
     # pairs used to fit the quantiser before triplets flow

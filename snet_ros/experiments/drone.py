@@ -56,8 +56,10 @@ def load_triplets(recording, retina_shape=(15, 15), dt_s=0.5, n_bins=4, random_s
     try:
         with open_recording(recording) as rec:
             poses = list(rec.poses())
+            # The paper's reproduction keeps the world frame it was measured with.
             triplets, _ = build_triplets(rec.images(), poses, retina_shape=retina_shape,
-                                         dt_s=dt_s, n_bins=n_bins, random_state=random_state)
+                                         dt_s=dt_s, n_bins=n_bins, frame='world',
+                                         random_state=random_state)
             info = {'image_topic': rec.image_topic, 'motion_topic': rec.motion_topic,
                     'duration_s': float(rec.duration_s)}
     except (RecordingError, StreamError) as err:

@@ -176,7 +176,8 @@ def down_object_flight(duration_s=360.0, object_start_s=240.0, seed=0, fps=2.0, 
 
 def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motors=9, seed=0,
                     dt_s=0.5, retina_shape=(15, 15), alpha=0.05, threshold=3.0,
-                    val_fraction=0.15, max_iter=500, geometry=None, make_model=None):
+                    val_fraction=0.15, max_iter=500, geometry=None, make_model=None,
+                    forms=None, frame='body'):
     """ROC AUC of the learner's exafference score and of frame differencing (module doc).
 
     As on the robot, the model learns from the flight before anything else moves: triplets
@@ -205,9 +206,14 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
         model as good as the scene's geometry would give.
     make_model : callable, optional
         ``make_model(n_actions, retina_shape)`` returns the unfitted estimator to score with
-        (``fit(I0, I1, actions, validation=...)``, ``predict``, ``rmse``), e.g. a forward
-        model the learner may publish from; default the learner's
-        ``SNet(n_sensors, n_motors, ...)``.
+        (``fit(I0, I1, actions, validation=...)``, ``predict``, ``rmse``); default: the batch
+        learner's own choice, the candidate of ``forms`` with the lowest validation RMSE
+        (:func:`snet_ros.core.selection.fit_and_select`).
+    forms : sequence of {'paper', 'residual', 'local'}, optional
+        The learner's ``forms`` parameter (default all of
+        :data:`snet_ros.core.selection.FORMS`); ``('paper',)`` scores the paper's SNet alone.
+    frame : {'body', 'world'}, default='body'
+        Frame of the moves (the collector's ``frame`` parameter).
 
     Returns
     -------
@@ -218,7 +224,7 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
         ``n_actions``, and on the scored triplets without the object the RMSE of SNet,
         identity (and the oracle): ``rmse_clean``.
     """
-    from snet_ros.core.model import SNet
+    from snet_ros.core.selection import FORMS, fit_and_select, make_candidates
     from snet_ros.io.images import to_retina
     from snet_ros.io.triplet_builder import build_triplets
     frames = list(frames)
@@ -228,8 +234,8 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
                f'shape {visible.shape}')
         raise ValueError(msg)
     stamps = np.array([t for t, _ in frames], dtype=np.int64)
-    trip, _ = build_triplets(iter(frames), poses, retina_shape=retina_shape, dt_s=dt_s,
-                             random_state=seed)
+    trip, quantiser = build_triplets(iter(frames), poses, retina_shape=retina_shape,
+                                     dt_s=dt_s, frame=frame, random_state=seed)
     # i1 is the frame at the triplet's stamp; i0 the last frame at least dt_s - 10 ms before
     # it (the pairer's rule).
     i1 = np.searchsorted(stamps, trip.stamps_ns)
@@ -245,12 +251,17 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
     n_val = max(1, int(round(val_fraction * pre.size)))
     train, val = trip.subset(pre[:-n_val - 1]), trip.subset(pre[-n_val:])
     if make_model is None:
-        model = SNet(int(n_sensors), int(n_motors), n_actions=int(trip.n_actions),
-                     retina_shape=tuple(trip.retina_shape), max_iter=int(max_iter),
-                     random_state=seed)
+        candidates = make_candidates(
+            (int(n_sensors),), int(n_motors), n_actions=int(trip.n_actions),
+            retina_shape=tuple(trip.retina_shape), random_state=seed, max_iter=int(max_iter),
+            forms=tuple(forms) if forms is not None else FORMS)
+        name, fitted, _ = fit_and_select(candidates, train.as_fit_args(), val.as_fit_args(),
+                                         action_motion=quantiser.action_motions())
+        model = fitted[name]
     else:
+        name = None
         model = make_model(int(trip.n_actions), tuple(trip.retina_shape))
-    model.fit(*train.as_fit_args(), validation=val.as_fit_args())
+        model.fit(*train.as_fit_args(), validation=val.as_fit_args())
     level0 = float(model.rmse(*val.as_fit_args()))
     seen = np.isin(trip.actions[post], np.unique(train.actions))
     keep = post[seen]
@@ -265,7 +276,7 @@ def exafference_auc(frames, poses, visible, object_start_s, n_sensors=9, n_motor
            'auc_residual_rmse': roc_auc(res, labels), 'n_scored': int(keep.size),
            'n_exafferent': int(labels.sum()), 'n_unseen_actions': int((~seen).sum()),
            'n_train': len(train), 'n_triplets': len(trip), 'n_actions': int(trip.n_actions),
-           'level0': level0}
+           'level0': level0, 'model': name}
     clean = ~labels
     rmse_clean = {'snet': float(np.sqrt(np.mean(res[clean] ** 2))),
                   'identity': float(np.sqrt(np.mean(diff[clean] ** 2)))}
@@ -313,7 +324,8 @@ def main(args=None):
             oracle = f" oracle {res['auc_oracle']:.3f}" if 'auc_oracle' in res else ''
             print(f"{opts.mode} seed {seed}: AUC learned {res['auc_learned']:.3f}, frame "
                   f"difference {res['auc_frame_difference']:.3f}, residual RMSE "
-                  f"{res['auc_residual_rmse']:.3f}{oracle}; {res['n_scored']} scored "
+                  f"{res['auc_residual_rmse']:.3f}{oracle}; model {res['model']}; "
+                  f"{res['n_scored']} scored "
                   f"({res['n_exafferent']} with the object), {res['n_unseen_actions']} unseen "
                   f"actions; clean-frame RMSE " + ', '.join(
                       f'{k} {v:.4f}' for k, v in res['rmse_clean'].items()))

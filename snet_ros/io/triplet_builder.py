@@ -131,8 +131,11 @@ class TripletBuilder:
     warmup : int or None, default=100
         Pairs buffered before the quantiser is fitted. ``None``: never fit automatically,
         only in :meth:`flush` (what :func:`build_triplets` does to fit on all pairs).
-    frame : {'world', 'body'}, default='world'
-        Frame of ``(dx, dy)``; see :func:`~snet_ros.io.motion.motion_delta`.
+    frame : {'body', 'world'}, default='body'
+        Frame of ``(dx, dy)``; see :func:`~snet_ros.io.motion.motion_delta`. The body
+        (heading) frame is the default because a camera fixed to the body sees a move in that
+        frame: a world-frame move does not say which way the camera faced
+        (docs/FORWARD_MODEL.md measures both).
     tolerance_s : float or None, default=None
     max_gap_factor : float, default=2.0
         Passed to :class:`~snet_ros.io.pairing.FramePairer`.
@@ -168,7 +171,7 @@ class TripletBuilder:
     """
 
     def __init__(self, retina_shape: tuple[int, int] = (15, 15), dt_s: float = 0.5,
-                 n_bins: int | Sequence[int] = 4, warmup: int = 100, frame: str = 'world',
+                 n_bins: int | Sequence[int] = 4, warmup: int = 100, frame: str = 'body',
                  tolerance_s: float | None = None, max_gap_factor: float | None = 2.0,
                  interpolation: str = 'area', max_pose_gap_s: float = 0.5,
                  pose_buffer: int = 2000, max_pending: int = 64, unknown: str = 'new',
@@ -343,7 +346,7 @@ class TripletBuilder:
 
 def build_triplets(images: Iterable[tuple[int, Any]], poses: Iterable[Any],
                    retina_shape: tuple[int, int] = (15, 15), dt_s: float = 0.5,
-                   n_bins: int | Sequence[int] = 4, frame: str = 'world',
+                   n_bins: int | Sequence[int] = 4, frame: str = 'body',
                    quantiser: MotionQuantiser | None = None,
                    random_state: int | np.random.Generator | None = 0,
                    return_stats: bool = False, **kwargs: Any

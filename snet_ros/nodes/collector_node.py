@@ -75,7 +75,8 @@ PARAMS = (
     Param('retina_width', 15, 'retina columns', positive),
     Param('interpolation', 'area', 'resize of the frame to the retina: area or bilinear',
           one_of('area', 'bilinear')),
-    Param('frame', 'world', "frame of (dx, dy): 'world' (the paper) or 'body' (heading frame)",
+    Param('frame', 'body', "frame of (dx, dy): 'body' (heading frame: what a body-fixed camera "
+          "sees) or 'world'",
           one_of('world', 'body')),
     Param('n_bins', 4, 'k-means bins per motion axis (dx, dy, dz, dyaw)', positive),
     Param('warmup', 100, 'pairs used to fit the quantiser before triplets flow', positive),

@@ -69,13 +69,13 @@ def test_the_oracle_residual_separates_the_object_on_a_forward_flight(forward_fl
     assert res['auc_oracle'] > res['auc_frame_difference']
 
 
-@pytest.mark.xfail(strict=True, reason='issue 11 part 2: the paper SNet predicts forward flights '
-                   'worse than identity, so its residual cannot beat frame differencing')
 def test_the_learned_score_beats_frame_differencing_on_a_forward_flight(forward_flight):
+    # The learner's own choice among its forms (the paper's SNet alone predicts forward
+    # flights worse than identity, and its score loses to frame differencing there).
     frames, poses, visible, _ = forward_flight
     res = ex.exafference_auc(frames, poses, visible, 160.0, seed=0)
-    assert res['auc_learned'] >= 0.95
-    assert res['auc_learned'] > res['auc_frame_difference']
+    assert res['auc_learned'] >= 0.95, res
+    assert res['auc_learned'] > res['auc_frame_difference'], res
 
 
 def test_a_model_that_predicts_no_change_scores_like_frame_differencing():

@@ -64,7 +64,7 @@ def _run(builder, events):
 
 def test_builder_emits_one_triplet_per_pair_with_first_appearance_action_ids():
     vel = _velocities()
-    builder = TripletBuilder(retina_shape=(3, 4), warmup=10)
+    builder = TripletBuilder(retina_shape=(3, 4), warmup=10, frame='world')
     records = _run(builder, _events(vel))
     assert len(records) == N_PAIRS and builder.stats.n_triplets == N_PAIRS
     assert [r.action for r in records] == _expected_ids(vel)
@@ -79,7 +79,7 @@ def test_builder_emits_one_triplet_per_pair_with_first_appearance_action_ids():
 
 
 def test_builder_buffers_the_warmup_then_emits_all_of_it_at_once():
-    builder = TripletBuilder(retina_shape=(3, 4), warmup=10)
+    builder = TripletBuilder(retina_shape=(3, 4), warmup=10, frame='world')
     sizes = [len(builder.add_image(*i) if k == 'image' else builder.add_pose(i))
              for k, i in _events(_velocities())]
     sizes = [s for s in sizes if s]
@@ -144,7 +144,7 @@ def test_strict_builder_raises_stream_errors():
 def test_builder_with_a_fitted_quantiser_skips_warmup():
     vel = _velocities()
     q = MotionQuantiser().fit(vel[:N_PAIRS] * 0.5)
-    builder = TripletBuilder(retina_shape=(3, 4), quantiser=q)
+    builder = TripletBuilder(retina_shape=(3, 4), quantiser=q, frame='world')
     sizes = [len(builder.add_image(*i) if k == 'image' else builder.add_pose(i))
              for k, i in _events(vel)]
     assert max(sizes) == 1 and sum(sizes) == N_PAIRS
@@ -169,7 +169,7 @@ def test_build_triplets_streams_and_decodes_only_kept_frames():
             yield t, CountingImage(i, g)
 
     triplets, q, stats = build_triplets(images(), _poses(vel), retina_shape=(3, 4),
-                                        return_stats=True)
+                                        frame='world', return_stats=True)
     assert isinstance(triplets, Triplets) and len(triplets) == N_PAIRS
     assert triplets.actions.tolist() == _expected_ids(vel)
     assert triplets.n_actions == q.n_actions_ == len(set(_expected_ids(vel)))
