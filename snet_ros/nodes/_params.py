@@ -87,24 +87,21 @@ def declare(node, table):
     return values
 
 
-# The ROS parameter type each Python default declares.
-_ROS_TYPES = {bool: 'bool', int: 'integer', float: 'double', str: 'string'}
 
 
 def describe(table):
-    """Return the rows of a Markdown table of ``table``: name, type, default, run time, meaning.
+    """Return the rows of a Markdown table of ``table``: name, default (typed), meaning.
 
     ``scripts/gen_params_doc.py`` puts them into the README, so the documented parameters are
-    the declared ones. "run time" says whether ``ros2 param set`` may change the value.
+    the declared ones. The default's spelling gives its ROS type (``'text'`` string, ``1``
+    integer, ``1.0`` double, ``true`` bool); "(run time)" marks the parameters ``ros2 param
+    set`` may change while the node runs.
     """
-    lines = ['| parameter | type | default | run time | description |',
-             '|---|---|---|---|---|']
+    lines = ['| parameter | default | description |', '|---|---|---|']
     for p in table:
-        kind = _ROS_TYPES.get(type(p.default), type(p.default).__name__)
         # YAML spelling for booleans, as in config/*.yaml
         shown = str(p.default).lower() if isinstance(p.default, bool) else repr(p.default)
         default = shown.replace('|', '\\|')
-        text = p.description.replace('|', '\\|')
-        lines.append(f"| `{p.name}` | {kind} | `{default}` | {'' if p.static else 'yes'} "
-                     f'| {text} |')
+        text = p.description.replace('|', '\\|') + ('' if p.static else ' (run time)')
+        lines.append(f'| `{p.name}` | `{default}` | {text} |')
     return lines

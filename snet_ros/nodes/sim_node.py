@@ -81,7 +81,7 @@ def _environment(value):
 
 PARAMS = (
     Param('environment', 'texture', 'built-in environment (texture, vstripes, dstripes, dots) '
-          'or an image file path; may change at run time', _environment, static=False),
+          'or an image file path', _environment, static=False),
     Param('env_size', 512, 'side of a built-in environment in pixels', positive),
     Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
     Param('camera_width', 64, 'camera image width in pixels', positive),
