@@ -101,4 +101,6 @@ def test_debug_image_appears_only_with_a_subscriber_and_shows_the_three_panels(
     assert np.all(res[~positive & ((i1 - pred).reshape(SHAPE) < -0.02)][:, 2] == 255)
     r0, c0, h, w = layout.score_box
     assert (rgb[r0:r0 + h, c0:c0 + w] == 255).any()       # the score is written below
-    assert json_status(listener.got('snet/status'))['n_debug_images'] >= 2
+    # the status is periodic: wait for one published after the images were counted
+    listener.wait_for(lambda: json_status(listener.got('snet/status'))['n_debug_images'] >= 2,
+                      20, 'a status counting the debug images', node_procs)

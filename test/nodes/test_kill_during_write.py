@@ -21,8 +21,8 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
-from snet_ros.core.model import SNet
 from snet_ros.core.persistence import WRITE_PAUSE_ENV
+from snet_ros.core.selection import load_model
 from snet_ros.io.quantiser import MotionQuantiser
 from snet_ros.io.triplet_msg import encode
 from snet_ros.sim import ACT_XY, make_environment, make_triplets
@@ -78,7 +78,7 @@ def test_kill_9_while_the_learner_writes_its_checkpoint(node_procs, listener, js
     listener.wait_for(lambda: json_status(listener.got('snet/status')).get('n_trainings') == 1,
                       60, 'the first training and its checkpoint', node_procs)
     before = model_path.read_bytes()
-    first = SNet.load(model_path)
+    first = load_model(model_path)
     assert not _temps(tmp_path, 'model.npz')
 
     # The next checkpoint pauses between its complete temporary file and the rename.
@@ -103,7 +103,7 @@ def test_kill_9_while_the_learner_writes_its_checkpoint(node_procs, listener, js
                       'the resumed learner', node_procs)
     assert json_status(listener.got('snet/status'))['n_trainings'] == 1
     assert not _temps(tmp_path, 'model.npz')
-    np.testing.assert_array_equal(SNet.load(model_path).S_, first.S_)
+    np.testing.assert_array_equal(load_model(model_path).S_, first.S_)
 
 
 def test_kill_9_while_the_collector_writes_its_quantiser(node_procs, listener, json_status,

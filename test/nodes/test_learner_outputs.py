@@ -74,9 +74,10 @@ def _call(listener, name, procs):
 
 
 def _start(procs, listener, model_path, **params):
+    # The paper's form alone: these tests read the checkpoint as an SNet (its maps, n_iter_).
     defaults = {'model_path': str(model_path), 'train_every': 100000, 'min_triplets': 10,
                 'n_sensors': 4, 'n_motors': 4, 'max_iter': 20, 'status_period_s': 0.3,
-                'map_scale': MAP_SCALE}
+                'map_scale': MAP_SCALE, 'forms': 'paper'}
     procs.start('learner', 'learner_node', {**defaults, **params})
     listener.record(String, 'snet/status')
     for topic in ('snet/prediction', 'snet/residual'):

@@ -53,12 +53,18 @@ def _demo(tmp_path, *args, duration, timeout):
 
 @pytest.mark.slow
 def test_demo_starts_three_nodes_shows_progress_and_stops_cleanly(ros_domain_id, tmp_path):
-    # 12 s at 20 frames/s is under the batch learner's 250 triplets: it must say so. (Whether
-    # triplets flow within 12 s depends on the machine's load; the online test checks that.)
-    out, _, model_path = _demo(tmp_path, duration=12, timeout=90)
+    # The flight clock starts once the nodes report, so triplets flow within the 12 s however
+    # slowly the machine started them. Whether the first training (250 triplets) ends within
+    # them depends on the load; either way the demo's last words must match the file.
+    out, last, model_path = _demo(tmp_path, duration=12, timeout=200)
     assert f'ROS_DOMAIN_ID={ros_domain_id}' in out
-    assert 'no model was saved' in out and 'snet-inspect' not in out
-    assert not model_path.exists()
+    assert 'nodes up after' in out
+    assert ' 0 triplets' not in last and ' 0 received' not in last, last
+    if model_path.exists():
+        model, _ = load_any_model(model_path)
+        assert f'snet-inspect {model_path}' in out and np.all(np.isfinite(model.S_)), out
+    else:
+        assert 'no model was saved' in out and 'snet-inspect' not in out, out
 
 
 @pytest.mark.slow

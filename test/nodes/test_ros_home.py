@@ -12,7 +12,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Header, String
 from std_srvs.srv import Trigger
 
-from snet_ros.core.model import SNet
+from snet_ros.core.selection import load_model
 from snet_ros.io.triplet_msg import encode
 from snet_ros.sim import ACT_XY, make_environment, make_triplets
 
@@ -46,7 +46,7 @@ def test_the_default_checkpoint_lands_under_ros_home_and_is_resumed(node_procs, 
                       60, 'the training', node_procs)
     path = ros_home / 'snet_ros' / 'snet_model.npz'
     listener.wait_for(path.exists, 10, 'the checkpoint under ROS_HOME', node_procs)
-    assert SNet.load(path).n_actions_ == 81
+    assert load_model(path).n_actions_ == 81
     assert not list(tmp_path.glob('*.npz'))         # nothing in the working directory
     assert json_status(listener.got('snet/status'))['model_path'] == str(path)
     # a restart in another directory finds it: the default does not depend on the cwd
