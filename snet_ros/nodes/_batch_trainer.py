@@ -190,8 +190,8 @@ class BatchTrainer:
         finally:
             self.training = False
         host.get_logger().info(
-            f"trained in {summary['duration_s']:.1f} s ({model.n_iter_} iterations): RMSE "
-            f"{summary['rmse']:.4f}, identity {summary['identity_rmse']:.4f}, patch mean "
-            f"{summary['patch_mean_rmse']:.4f}")
+            f"trained in {summary['duration_s']:.1f} s ({model.n_iter_} iterations), kept the "
+            f"{summary.get('form', 'paper')} form: RMSE {summary['rmse']:.4f}, identity "
+            f"{summary['identity_rmse']:.4f}, patch mean {summary['patch_mean_rmse']:.4f}")
         self.save()
         host.publish_status()
