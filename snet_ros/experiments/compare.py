@@ -16,6 +16,7 @@ import numpy as np
 
 from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor, TanhNNet
 from snet_ros.core.metrics import rmse_per_pixel
+from snet_ros.core.parallel import TaskRunner
 from snet_ros.sim import OracleWarpPredictor, get_protocol, make_splits
 from snet_ros.viz import maps
 
@@ -120,9 +121,60 @@ def _fmt_params(params):
     return '(' + ', '.join(f'{float(v):g}' for v in params) + ')'
 
 
+def _compare_run(environment, env_size, seed, protocol, r, n_per_action, max_iter,
+                 tanh_max_iter, prefix, say):
+    """One run of :func:`run_compare` (a task of :class:`TaskRunner`: it may run in a worker).
+
+    Returns ``{'record', 'per_pixel', 'example'}``; ``example`` is None except for run 0.
+    """
+    prot = get_protocol(protocol)
+    env = load_environment(environment, size=env_size, seed=seed)
+    seed_r = int(seed) + r
+
+    def log(msg):
+        say(prefix + msg)
+    train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
+    log(f'{len(train)} train / {len(val)} val / {len(test)} test triplets')
+    rec = {'run': r, 'seed': seed_r, 'rmse': {}, 'fit_s': {}, 'params': {}}
+    snet, secs = fit_snet(train, val, seed=seed_r, max_iter=max_iter)
+    fitted = {'SNet': snet}
+    rec['fit_s']['SNet'] = secs
+    log(f'SNet fitted in {secs:.1f} s ({snet.n_iter_} iterations, best {snet.best_iter_}), '
+        f'test RMSE {snet.rmse(test.I0, test.I1, test.actions):.4f}')
+    for name, est in _make_models(prot, train, seed_r, tanh_max_iter).items():
+        secs = fit_timed(est, train, val)
+        fitted[name] = est
+        rec['fit_s'][name] = secs
+        if name in NET_NAMES:
+            log(f'{name} fitted in {secs:.1f} s, test RMSE '
+                f'{est.rmse(test.I0, test.I1, test.actions):.4f}')
+    per_pixel = {}
+    for name, est in fitted.items():
+        pred = est.predict(test.I0, test.actions)
+        rec['rmse'][name] = float(np.sqrt(np.mean((pred - test.I1) ** 2)))
+        rec['params'][name] = est.parameter_counts()
+        if name in ('SNet', 'NNet'):
+            per_pixel[name] = rmse_per_pixel(pred, test.I1)
+    rec['snet_n_iter'] = int(snet.n_iter_)
+    rec['snet_best_iter'] = int(snet.best_iter_)
+    rec['snet_stopped'] = bool(snet.stopped_)
+    rec['snet_beat_both'] = bool(rec['rmse']['SNet'] < min(rec['rmse']['NNet'],
+                                                           rec['rmse']['nNNet']))
+    comps = maps.rf_components(snet.S_, snet.retina_shape_)
+    rec['rf_components'] = {str(k): int(v) for k, v in comps.items()}
+    rec['rfs_contiguous'] = bool(maps.contiguous_rfs(snet.S_, snet.retina_shape_))
+    rec['n_used_rfs'] = int(len(maps.used_rfs(snet.S_)))
+    example = None
+    if r == 0:
+        example = snet_example(snet, prot, test, [('NNet', fitted['NNet']),
+                                                  ('nNNet', fitted['nNNet'])])
+        example['nnet_history'] = fitted['nNNet'].history_
+    return {'record': rec, 'per_pixel': per_pixel, 'example': example}
+
+
 def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
                 n_per_action=FULL['n_per_action'], max_iter=FULL['max_iter'], progress=None,
-                env_size=1024, tanh_max_iter=None):
+                env_size=1024, tanh_max_iter=None, runner=None):
     """Run the comparison experiment; return a JSON-serialisable dict.
 
     Parameters
@@ -143,6 +195,10 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
         Side of a built-in environment.
     tanh_max_iter : int, optional
         Cap on the nNNet's L-BFGS iterations (default: TanhNNet's own).
+    runner : TaskRunner, optional
+        Where the runs go (:class:`snet_ros.core.parallel.TaskRunner`: worker processes or a
+        Dask cluster); default: one after another in this process. Each run keeps its seed,
+        so the results do not depend on it.
 
     Returns
     -------
@@ -161,47 +217,14 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t_start = time.perf_counter()
     env = load_environment(environment, size=env_size, seed=seed)
-    records = []
-    per_pixel = {'SNet': [], 'NNet': []}
-    example = None
-    for r in range(int(runs)):
-        seed_r = int(seed) + r
-        log = progress.child(f'compare {prot.name} run {r + 1}/{runs} (seed {seed_r}): ')
-        train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
-        log(f'{len(train)} train / {len(val)} val / {len(test)} test triplets')
-        rec = {'run': r, 'seed': seed_r, 'rmse': {}, 'fit_s': {}, 'params': {}}
-        snet, secs = fit_snet(train, val, seed=seed_r, max_iter=max_iter)
-        fitted = {'SNet': snet}
-        rec['fit_s']['SNet'] = secs
-        log(f'SNet fitted in {secs:.1f} s ({snet.n_iter_} iterations, best {snet.best_iter_}), '
-            f'test RMSE {snet.rmse(test.I0, test.I1, test.actions):.4f}')
-        for name, est in _make_models(prot, train, seed_r, tanh_max_iter).items():
-            secs = fit_timed(est, train, val)
-            fitted[name] = est
-            rec['fit_s'][name] = secs
-            if name in NET_NAMES:
-                log(f'{name} fitted in {secs:.1f} s, test RMSE '
-                    f'{est.rmse(test.I0, test.I1, test.actions):.4f}')
-        for name, est in fitted.items():
-            pred = est.predict(test.I0, test.actions)
-            rec['rmse'][name] = float(np.sqrt(np.mean((pred - test.I1) ** 2)))
-            rec['params'][name] = est.parameter_counts()
-            if name in per_pixel:
-                per_pixel[name].append(rmse_per_pixel(pred, test.I1))
-        rec['snet_n_iter'] = int(snet.n_iter_)
-        rec['snet_best_iter'] = int(snet.best_iter_)
-        rec['snet_stopped'] = bool(snet.stopped_)
-        rec['snet_beat_both'] = bool(rec['rmse']['SNet'] < min(rec['rmse']['NNet'],
-                                                               rec['rmse']['nNNet']))
-        comps = maps.rf_components(snet.S_, snet.retina_shape_)
-        rec['rf_components'] = {str(k): int(v) for k, v in comps.items()}
-        rec['rfs_contiguous'] = bool(maps.contiguous_rfs(snet.S_, snet.retina_shape_))
-        rec['n_used_rfs'] = int(len(maps.used_rfs(snet.S_)))
-        records.append(rec)
-        if example is None:
-            example = snet_example(snet, prot, test, [('NNet', fitted['NNet']),
-                                                      ('nNNet', fitted['nNNet'])])
-            example['nnet_history'] = fitted['nNNet'].history_
+    runner = runner if runner is not None else TaskRunner()
+    tasks = [(environment, env_size, seed, prot.name, r, int(n_per_action), max_iter,
+              tanh_max_iter, f'compare {prot.name} run {r + 1}/{runs} (seed {int(seed) + r}): ')
+             for r in range(int(runs))]
+    outputs = runner.map(_compare_run, tasks, say=progress)
+    records = [out['record'] for out in outputs]
+    per_pixel = {name: [out['per_pixel'][name] for out in outputs] for name in ('SNet', 'NNet')}
+    example = outputs[0]['example']
     models = {}
     for name in MODEL_NAMES:
         vals = [rec['rmse'][name] for rec in records]

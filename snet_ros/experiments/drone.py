@@ -18,6 +18,7 @@ import numpy as np
 
 from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor
 from snet_ros.core.metrics import rmse_per_pixel
+from snet_ros.core.parallel import TaskRunner
 from snet_ros.core.splits import split_blocks
 
 from ._common import Progress, fit_snet, fit_timed, mean_sd, package_version, to_list
@@ -71,9 +72,46 @@ def _split(n, seed):
     return s.train, s.val, s.test, s.note
 
 
+def _drone_fit(train, val, test, what, n_motors, seed_r, max_iter, r, runs, say):
+    """One task of :func:`run_drone`: an SNet with ``what`` RFs, or ``'references'``."""
+    from snet_ros.viz import maps
+    val_arg = val if len(val) else None
+    if what == 'references':
+        n_actions = int(train.n_actions)
+        out = {}
+        for name, est in (('NNet', LinearNNet(n_actions=n_actions)),
+                          ('identity', IdentityPredictor(n_actions=n_actions)),
+                          ('patch mean', PatchMeanPredictor(n_actions=n_actions))):
+            fit_timed(est, train, val_arg)
+            out[name] = float(est.rmse(test.I0, test.I1, test.actions))
+        return out
+    model, secs = fit_snet(train, val_arg, n_sensors=what, n_motors=n_motors, seed=seed_r,
+                           max_iter=max_iter)
+    pred = model.predict(test.I0, test.actions)
+    err = float(np.sqrt(np.mean((pred - test.I1) ** 2)))
+    out = {'rmse': err, 'pp': rmse_per_pixel(pred, test.I1),
+           'n_used': int(len(maps.used_rfs(model.S_))), 'n_iter': int(model.n_iter_),
+           'fit_s': secs, 'example': None}
+    if r == 0:
+        idx = np.linspace(0, len(test) - 1, 3).round().astype(np.int64)
+        out['example'] = {
+            'S': to_list(model.S_), 'M': to_list(model.M_),
+            'retina_shape': [int(v) for v in train.retina_shape],
+            'history': model.history_, 'n_iter': int(model.n_iter_),
+            'strips': {'I0': to_list(test.I0[idx], 4), 'I1': to_list(test.I1[idx], 4),
+                       'pred': to_list(np.clip(pred[idx], 0, 1), 4),
+                       'actions': [int(a) for a in test.actions[idx]]}}
+    say(f'drone run {r + 1}/{runs} (seed {seed_r}): SNet {what} RFs fitted in '
+        f'{secs:.1f} s ({model.n_iter_} iterations), test RMSE {err:.4f}')
+    return out
+
+
 def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_iter=500,
-              dt_s=0.5, progress=None):
+              dt_s=0.5, progress=None, runner=None):
     """Run the real-data experiment; return a JSON-serialisable dict.
+
+    Every (run, size) fit and each run's references are tasks of ``runner``
+    (:class:`snet_ros.core.parallel.TaskRunner`; default: in this process, one after another).
 
     Returns
     -------
@@ -91,38 +129,27 @@ def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_it
     entries = {int(ns): {'n_sensors': int(ns), 'rmse_runs': [], 'pp': [], 'n_used_runs': [],
                          'n_iter_runs': [], 'fit_s_runs': []} for ns in sizes}
     refs = {'NNet': [], 'identity': [], 'patch mean': []}
-    note = ''
+    runner = runner if runner is not None else TaskRunner()
+    tasks, notes = [], []
     for r in range(int(runs)):
         seed_r = int(seed) + r
         tr, va, te, note = _split(len(trip), seed_r)
-        train, val, test = trip.subset(tr), trip.subset(va), trip.subset(te)
-        val_arg = val if len(val) else None
-        for ns, entry in entries.items():
-            model, secs = fit_snet(train, val_arg, n_sensors=ns, n_motors=n_motors, seed=seed_r,
-                                   max_iter=max_iter)
-            pred = model.predict(test.I0, test.actions)
-            err = float(np.sqrt(np.mean((pred - test.I1) ** 2)))
-            entry['rmse_runs'].append(err)
-            entry['pp'].append(rmse_per_pixel(pred, test.I1))
-            from snet_ros.viz import maps
-            entry['n_used_runs'].append(int(len(maps.used_rfs(model.S_))))
-            entry['n_iter_runs'].append(int(model.n_iter_))
-            entry['fit_s_runs'].append(secs)
-            if r == 0:
-                idx = np.linspace(0, len(test) - 1, 3).round().astype(np.int64)
-                entry['example'] = {
-                    'S': to_list(model.S_), 'M': to_list(model.M_), 'retina_shape': list(shape),
-                    'history': model.history_, 'n_iter': int(model.n_iter_),
-                    'strips': {'I0': to_list(test.I0[idx], 4), 'I1': to_list(test.I1[idx], 4),
-                               'pred': to_list(np.clip(pred[idx], 0, 1), 4),
-                               'actions': [int(a) for a in test.actions[idx]]}}
-            progress(f'drone run {r + 1}/{runs} (seed {seed_r}): SNet {ns} RFs fitted in '
-                     f'{secs:.1f} s ({model.n_iter_} iterations), test RMSE {err:.4f}')
-        for name, est in (('NNet', LinearNNet(n_actions=int(trip.n_actions))),
-                          ('identity', IdentityPredictor(n_actions=int(trip.n_actions))),
-                          ('patch mean', PatchMeanPredictor(n_actions=int(trip.n_actions)))):
-            fit_timed(est, train, val_arg)
-            refs[name].append(float(est.rmse(test.I0, test.I1, test.actions)))
+        notes.append(note)
+        parts = (trip.subset(tr), trip.subset(va), trip.subset(te))
+        tasks += [(*parts, what, n_motors, seed_r, max_iter, r, int(runs))
+                  for what in [*entries, 'references']]
+    note = notes[-1] if notes else ''
+    for task, fit in zip(tasks, runner.map(_drone_fit, tasks, say=progress)):
+        what, r = task[3], task[7]
+        if what == 'references':
+            for name, value in fit.items():
+                refs[name].append(value)
+            continue
+        entry = entries[what]
+        for key in ('rmse', 'pp', 'n_used', 'n_iter', 'fit_s'):
+            entry[key if key == 'pp' else f'{key}_runs'].append(fit[key])
+        if r == 0:
+            entry['example'] = fit['example']
     out = []
     for entry in entries.values():
         mean, sd = mean_sd(entry['rmse_runs'])

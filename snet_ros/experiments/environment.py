@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from snet_ros.core.parallel import TaskRunner
 from snet_ros.sim import get_protocol, make_splits
 from snet_ros.viz import maps
 
@@ -32,10 +33,32 @@ __all__ = ['DEFAULT_ENVIRONMENTS', 'run_environment']
 DEFAULT_ENVIRONMENTS = ('vstripes', 'dstripes', 'dots', 'texture')
 
 
+def _environment_fit(spec, env_size, seed, protocol, r, runs, n_per_action, max_iter, say):
+    """One (environment, protocol, run) fit of :func:`run_environment` (a TaskRunner task)."""
+    prot = get_protocol(protocol)
+    env = load_environment(spec, size=env_size, seed=seed)
+    seed_r = int(seed) + r
+    train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
+    model, secs = fit_snet(train, val, seed=seed_r, max_iter=max_iter)
+    err = float(model.rmse(test.I0, test.I1, test.actions))
+    say(f'environment {environment_label(spec)} {prot.name} run {r + 1}/{runs} (seed {seed_r}): '
+        f'SNet fitted in {secs:.1f} s, converged at iteration {model.best_iter_} of '
+        f'{model.n_iter_}, test RMSE {err:.4f}')
+    out = {'best_iter': int(model.best_iter_), 'n_iter': int(model.n_iter_), 'rmse': err,
+           'fit_s': secs, 'contiguous': bool(maps.contiguous_rfs(model.S_, model.retina_shape_))}
+    if r == 0:
+        out['S'] = to_list(model.S_)
+        out['retina_shape'] = [int(v) for v in model.retina_shape_]
+    return out
+
+
 def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
                     runs=FULL['runs'], seed=0, n_per_action=FULL['n_per_action'],
-                    max_iter=FULL['max_iter'], progress=None, env_size=1024):
+                    max_iter=FULL['max_iter'], progress=None, env_size=1024, runner=None):
     """Run the environment-type experiment; return a JSON-serialisable dict.
+
+    Every (environment, protocol, run) fit is a task of ``runner``
+    (:class:`snet_ros.core.parallel.TaskRunner`; default: in this process, one after another).
 
     Returns
     -------
@@ -46,32 +69,32 @@ def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t_start = time.perf_counter()
+    runner = runner if runner is not None else TaskRunner()
     cells = []
     thumbs = {}
+    keys = []
     for spec in environments:
         env = load_environment(spec, size=env_size, seed=seed)
+        thumbs[environment_label(spec)] = to_list(env[:96, :96], 3)
+        keys += [(spec, get_protocol(p).name, r) for p in protocols for r in range(int(runs))]
+    tasks = [(spec, env_size, seed, pname, r, int(runs), int(n_per_action), max_iter)
+             for spec, pname, r in keys]
+    fits = runner.map(_environment_fit, tasks, say=progress)
+    for spec in environments:
         label = environment_label(spec)
-        thumbs[label] = to_list(env[:96, :96], 3)
         for pname in protocols:
             prot = get_protocol(pname)
             cell = {'environment': label, 'protocol': prot.name, 'best_iter_runs': [],
                     'n_iter_runs': [], 'rmse_runs': [], 'fit_s_runs': [], 'contiguous': 0}
-            for r in range(int(runs)):
-                seed_r = int(seed) + r
-                train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
-                model, secs = fit_snet(train, val, seed=seed_r, max_iter=max_iter)
-                err = model.rmse(test.I0, test.I1, test.actions)
-                cell['best_iter_runs'].append(int(model.best_iter_))
-                cell['n_iter_runs'].append(int(model.n_iter_))
-                cell['rmse_runs'].append(float(err))
-                cell['fit_s_runs'].append(secs)
-                cell['contiguous'] += int(maps.contiguous_rfs(model.S_, model.retina_shape_))
+            for (k_spec, k_prot, r), fit in zip(keys, fits):
+                if environment_label(k_spec) != label or k_prot != prot.name:
+                    continue
+                for key in ('best_iter', 'n_iter', 'rmse', 'fit_s'):
+                    cell[f'{key}_runs'].append(fit[key])
+                cell['contiguous'] += int(fit['contiguous'])
                 if r == 0:
-                    cell['S'] = to_list(model.S_)
-                    cell['retina_shape'] = [int(v) for v in model.retina_shape_]
-                progress(f'environment {label} {prot.name} run {r + 1}/{runs} (seed {seed_r}): '
-                         f'SNet fitted in {secs:.1f} s, converged at iteration '
-                         f'{model.best_iter_} of {model.n_iter_}, test RMSE {err:.4f}')
+                    cell['S'] = fit['S']
+                    cell['retina_shape'] = fit['retina_shape']
             mean, sd = mean_sd(cell['rmse_runs'])
             cell.update({'rmse_mean': mean, 'rmse_std': sd,
                          'best_iter_mean': float(np.mean(cell['best_iter_runs'])),

@@ -45,11 +45,13 @@ FULL_REPORT = {'compare': {'runs': FULL['runs'], 'n_per_action': FULL['n_per_act
 
 
 def run_all(quick=False, runs=None, seed=0, environment='texture', recording=None,
-            progress=None, plan=None):
+            progress=None, plan=None, runner=None):
     """Run every experiment; return the results dict that the report is made from.
 
     ``plan`` (like :data:`QUICK_REPORT`) overrides the sizes; a failing drone experiment (no
-    recording) is recorded as ``{'skipped': reason}``.
+    recording) is recorded as ``{'skipped': reason}``. ``runner``
+    (:class:`snet_ros.core.parallel.TaskRunner`) runs each experiment's fits (default: in this
+    process, one after another).
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     if plan is None:
@@ -61,14 +63,15 @@ def run_all(quick=False, runs=None, seed=0, environment='texture', recording=Non
     results = {}
     for prot in ('xy', 'rz'):
         results[f'compare_{prot}'] = compare.run_compare(
-            prot, seed=seed, environment=environment, progress=progress, **plan['compare'])
+            prot, seed=seed, environment=environment, progress=progress, runner=runner,
+            **plan['compare'])
     results['size'] = size.run_size('xy', seed=seed, environment=environment,
-                                    progress=progress, **plan['size'])
-    results['environment'] = environment_exp.run_environment(seed=seed, progress=progress,
-                                                             **plan['environment'])
+                                    progress=progress, runner=runner, **plan['size'])
+    results['environment'] = environment_exp.run_environment(
+        seed=seed, progress=progress, runner=runner, **plan['environment'])
     try:
         results['drone'] = drone.run_drone(recording, seed=seed, progress=progress,
-                                           **plan['drone'])
+                                           runner=runner, **plan['drone'])
     except ValueError as err:
         progress(f'drone: skipped ({err})')
         results['drone'] = {'experiment': 'drone', 'skipped': str(err)}
@@ -338,8 +341,10 @@ def render_html(results, figs=None, meta=None):
 
 
 def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', recording=None,
-                progress=None, command=None, plan=None):
+                progress=None, command=None, plan=None, runner=None):
     """Run everything, write ``out_dir/results.json`` and ``out_dir/report.html``.
+
+    ``runner`` (:class:`snet_ros.core.parallel.TaskRunner`) runs the fits; see :func:`run_all`.
 
     Returns
     -------
@@ -351,8 +356,9 @@ def make_report(out_dir, quick=False, runs=None, seed=0, environment='texture', 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     results = run_all(quick=quick, runs=runs, seed=seed, environment=environment,
-                      recording=recording, progress=progress, plan=plan)
+                      recording=recording, progress=progress, plan=plan, runner=runner)
     meta = {'quick': bool(quick), 'seed': int(seed), 'command': command,
+            'workers': runner.describe() if runner is not None else None,
             'created': datetime.datetime.now().isoformat(timespec='seconds')}
     results['meta'] = meta
     json_path = out / 'results.json'

@@ -13,6 +13,7 @@ import time
 
 import numpy as np
 
+from snet_ros.core.parallel import TaskRunner
 from snet_ros.sim import get_protocol, make_splits
 from snet_ros.viz import maps
 
@@ -53,10 +54,31 @@ def empty_rfs(S, retina_shape, rtol=1e-3):
     return sorted(set(range(S.shape[0])) - (used & winners))
 
 
+def _size_fit(environment, env_size, seed, protocol, r, ns, n_motors, n_per_action, max_iter,
+              prefix, say):
+    """One (run, size) fit of :func:`run_size`, a task of :class:`TaskRunner`."""
+    prot = get_protocol(protocol)
+    load_environment(environment, size=env_size, seed=seed)   # a bad path fails here, once
+    seed_r = int(seed) + r
+    train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
+    model, secs = fit_snet(train, val, n_sensors=ns, n_motors=n_motors, seed=seed_r,
+                           max_iter=max_iter)
+    err = float(model.rmse(test.I0, test.I1, test.actions))
+    empty = empty_rfs(model.S_, model.retina_shape_)
+    say(f'{prefix}{ns} RFs fitted in {secs:.1f} s ({model.n_iter_} iterations), test RMSE '
+        f'{err:.4f}, {len(empty)} empty')
+    return {'rmse': err, 'empty': len(empty), 'empty_ids': empty, 'n_iter': int(model.n_iter_),
+            'fit_s': secs, 'example': snet_example(model, prot, test) if r == 0 else None}
+
+
 def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
              environment='texture', n_per_action=FULL['n_per_action'],
-             max_iter=FULL['max_iter'], n_motors=9, progress=None, env_size=1024):
+             max_iter=FULL['max_iter'], n_motors=9, progress=None, env_size=1024,
+             runner=None):
     """Run ExpSize; return a JSON-serialisable dict.
+
+    Every (run, size) fit is a task of ``runner`` (:class:`snet_ros.core.parallel.TaskRunner`;
+    default: one after another in this process); each run keeps its seed.
 
     Returns
     -------
@@ -68,28 +90,20 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
     prot = get_protocol(protocol)
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t_start = time.perf_counter()
-    env = load_environment(environment, size=env_size, seed=seed)
+    load_environment(environment, size=env_size, seed=seed)   # a bad path fails here, once
     per_size = {int(ns): {'rmse_runs': [], 'empty_runs': [], 'empty_ids_runs': [],
                           'n_iter_runs': [], 'fit_s_runs': []} for ns in sizes}
-    for r in range(int(runs)):
-        seed_r = int(seed) + r
-        train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
-        for ns in per_size:
-            log = progress.child(f'size {prot.name} run {r + 1}/{runs} (seed {seed_r}): ')
-            model, secs = fit_snet(train, val, n_sensors=ns, n_motors=n_motors, seed=seed_r,
-                                   max_iter=max_iter)
-            err = model.rmse(test.I0, test.I1, test.actions)
-            empty = empty_rfs(model.S_, model.retina_shape_)
-            entry = per_size[ns]
-            entry['rmse_runs'].append(float(err))
-            entry['empty_runs'].append(len(empty))
-            entry['empty_ids_runs'].append(empty)
-            entry['n_iter_runs'].append(int(model.n_iter_))
-            entry['fit_s_runs'].append(secs)
-            if r == 0:
-                entry['example'] = snet_example(model, prot, test)
-            log(f'{ns} RFs fitted in {secs:.1f} s ({model.n_iter_} iterations), test RMSE '
-                f'{err:.4f}, {len(empty)} empty')
+    runner = runner if runner is not None else TaskRunner()
+    keys = [(r, ns) for r in range(int(runs)) for ns in per_size]
+    tasks = [(environment, env_size, seed, prot.name, r, ns, n_motors, int(n_per_action),
+              max_iter, f'size {prot.name} run {r + 1}/{runs} (seed {int(seed) + r}): ')
+             for r, ns in keys]
+    for (r, ns), fit in zip(keys, runner.map(_size_fit, tasks, say=progress)):
+        entry = per_size[ns]
+        for key in ('rmse', 'empty', 'empty_ids', 'n_iter', 'fit_s'):
+            entry[f'{key}_runs'].append(fit[key])
+        if r == 0:
+            entry['example'] = fit['example']
     out = []
     for ns, entry in per_size.items():
         mean, sd = mean_sd(entry['rmse_runs'])

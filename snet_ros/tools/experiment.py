@@ -11,6 +11,11 @@ Subcommands::
     snet-experiment drone [--recording PATH] [--runs N] ...
     snet-experiment report --out DIR [--quick] [--runs N]
 
+Every subcommand takes ``--jobs N`` (independent runs and models on N worker processes, each
+with one BLAS thread) or ``--scheduler ADDRESS`` (the same tasks on a Dask distributed cluster,
+``pip install snet_ros[cluster]``). Each run keeps its seed, so the numbers are those of
+``--jobs 1`` (the default), whatever the workers.
+
 Tables go to stdout, progress (one line per run and model, with times) to stderr.
 """
 
@@ -27,6 +32,15 @@ def _stderr(msg):
     print(msg, file=sys.stderr, flush=True)
 
 
+def _add_workers(p):
+    p.add_argument('--jobs', type=int, default=1, metavar='N',
+                   help='worker processes for the independent runs and models, each with one '
+                        'BLAS thread (default 1: in this process); results do not depend on it')
+    p.add_argument('--scheduler', metavar='ADDRESS', default=None,
+                   help='send the runs to the Dask distributed scheduler at ADDRESS (e.g. '
+                        'tcp://host:8786) instead; needs pip install snet_ros[cluster]')
+
+
 def _add_common(p, runs_default_text='10 (2 with --quick)'):
     p.add_argument('--runs', type=int, default=None, help=f'independent runs (default '
                                                           f'{runs_default_text})')
@@ -35,6 +49,7 @@ def _add_common(p, runs_default_text='10 (2 with --quick)'):
                    help='small sets (30/15/30 triplets per action), 2 runs, SNet capped at 60 '
                         'iterations (nNNet at 200): for tests and smoke runs')
     p.add_argument('--json', metavar='OUT', help='also write the results as JSON')
+    _add_workers(p)
 
 
 def build_parser():
@@ -80,6 +95,7 @@ def build_parser():
                    help='runs of every experiment (default 10; --quick: 2 for compare, 1 else)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--quick', action='store_true', help='small and fast (under 5 min)')
+    _add_workers(p)
     return parser
 
 
@@ -107,7 +123,8 @@ def _cmd_compare(args, progress):
                                  environment=args.environment,
                                  n_per_action=args.n_per_action or preset['n_per_action'],
                                  max_iter=preset['max_iter'], progress=progress,
-                                 tanh_max_iter=preset.get('tanh_max_iter'))
+                                 tanh_max_iter=preset.get('tanh_max_iter'),
+                                 runner=args.runner)
     _print_tables(result)
     s = result['summary']
     print(f"SNet beat both nets in {s['snet_beat_both']} of {s['runs']} runs")
@@ -123,7 +140,8 @@ def _cmd_size(args, progress):
                            runs=args.runs or (1 if args.quick else preset['runs']),
                            seed=args.seed, environment=args.environment,
                            n_per_action=args.n_per_action or preset['n_per_action'],
-                           max_iter=preset['max_iter'], progress=progress)
+                           max_iter=preset['max_iter'], progress=progress,
+                           runner=args.runner)
     _print_tables(result)
     return result
 
@@ -138,7 +156,7 @@ def _cmd_environment(args, progress):
     result = environment.run_environment(
         runs=args.runs or (1 if args.quick else preset['runs']), seed=args.seed,
         n_per_action=args.n_per_action or preset['n_per_action'], max_iter=preset['max_iter'],
-        progress=progress, **kwargs)
+        progress=progress, runner=args.runner, **kwargs)
     _print_tables(result)
     return result
 
@@ -149,7 +167,8 @@ def _cmd_drone(args, progress):
     preset = QUICK if args.quick else FULL
     result = drone.run_drone(args.recording, sizes=tuple(args.sizes),
                              runs=args.runs or (1 if args.quick else preset['runs']),
-                             seed=args.seed, max_iter=preset['max_iter'], progress=progress)
+                             seed=args.seed, max_iter=preset['max_iter'], progress=progress,
+                             runner=args.runner)
     _print_tables(result)
     return result
 
@@ -160,7 +179,7 @@ def _cmd_report(args, progress):
         else None
     out = report.make_report(args.out, quick=args.quick, runs=args.runs, seed=args.seed,
                              environment=args.environment, recording=args.recording,
-                             progress=progress, command=command)
+                             progress=progress, command=command, runner=args.runner)
     print(f"report: {out['html']}")
     print(f"results: {out['json']}")
     print(f"took {out['wall_s']:.0f} s")
@@ -175,18 +194,25 @@ def main(args=None):
     """Entry point of ``snet-experiment``; returns the exit code."""
     from ._cli import command_line_args
     argv = command_line_args(args)
-    parsed = build_parser().parse_args(argv)
+    parser = build_parser()
+    parsed = parser.parse_args(argv)
+    if parsed.jobs < 1:
+        parser.error(f'--jobs: must be >= 1, got {parsed.jobs}')
+    from snet_ros.core.parallel import TaskRunner
     from snet_ros.experiments._common import Progress
     progress = Progress(_stderr)
     t0 = time.perf_counter()
     try:
-        result = _COMMANDS[parsed.command](parsed, progress)
+        with TaskRunner(parsed.jobs, parsed.scheduler, say=progress) as runner:
+            parsed.runner = runner
+            result = _COMMANDS[parsed.command](parsed, progress)
     except (ValueError, OSError) as err:
         _stderr(f'snet-experiment {parsed.command}: error: {err}')
         return 2
     if result is not None:
         result.setdefault('settings', {})['command'] = 'snet-experiment ' + ' '.join(argv)
         result['settings']['wall_s'] = time.perf_counter() - t0
+        result['settings']['workers'] = runner.describe()
         if getattr(parsed, 'json', None):
             _write_json(parsed.json, result)
             _stderr(f'wrote {parsed.json}')

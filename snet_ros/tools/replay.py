@@ -4,9 +4,10 @@
 
 Usage::
 
-    replay PATH [--image-topic T] [--odom-topic T] [--dt 0.5] [--retina 15] [--bins 4]
-           [--frame world|body] [--sensors 9 16] [--motors 9] [--out DIR] [--json] [--seed 0]
-           [--pose-frame ned|enu] [--rate-hz HZ] [--max-iter N] ...
+    replay PATH [PATH ...] [--image-topic T] [--odom-topic T] [--dt 0.5] [--retina 15]
+           [--bins 4] [--frame world|body] [--sensors 9 16] [--motors 9] [--out DIR] [--json]
+           [--seed 0] [--pose-frame ned|enu] [--rate-hz HZ] [--max-iter N]
+           [--jobs N | --scheduler ADDRESS] ...
 
 (also ``ros2 run snet_ros replay`` and ``snet-replay``; ROS arguments are stripped).
 
@@ -24,6 +25,20 @@ Pipeline
    validation set.
 5. Everything is written into a temporary folder beside ``--out`` which is then renamed to
    ``--out``: a failed run leaves no half-written output.
+
+Several recordings
+------------------
+``replay a.bag b.bag c.mcap`` replays each into its own folder ``replay_<name>`` (``<name>``
+the file name without its extension, which must differ between the recordings); with
+``--out DIR`` those folders are made inside ``DIR``. With one recording ``--out`` is the
+output folder itself, as before. Every output folder obeys the rules of
+:func:`check_out_folder`, checked for all of them before anything is read; a bad recording
+stops the whole run before any folder is written.
+
+``--jobs N`` reads the recordings and fits their models (every SNet size and baseline of
+every recording is a task) on N worker processes with one BLAS thread each, ``--scheduler
+ADDRESS`` on a Dask cluster (:class:`snet_ros.core.parallel.TaskRunner`). Each model keeps
+its seed, so the results are those of ``--jobs 1``.
 
 Output files
 ------------
@@ -68,8 +83,9 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='replay', description='Turn a recorded flight into triplets, a trained SNet and a '
         'report (paper IV-G defaults).')
-    parser.add_argument('path', type=Path, help='ROS 1 .bag, ROS 2 bag folder / .mcap / .db3, '
-                        '.csv log, or image folder with a pose .txt')
+    parser.add_argument('path', type=Path, nargs='+',
+                        help='ROS 1 .bag, ROS 2 bag folder / .mcap / .db3, .csv log, or image '
+                        'folder with a pose .txt; several: each to its own output folder')
     rec = parser.add_argument_group('recording')
     rec.add_argument('--image-topic', help='image topic (bags; default: auto-pick)')
     rec.add_argument('--odom-topic', help='Odometry or Navdata topic (bags; default: auto-pick)')
@@ -101,10 +117,19 @@ def build_parser():
     fit.add_argument('--seed', type=int, default=0, help='seeds k-means, split and models (0)')
     out = parser.add_argument_group('output')
     out.add_argument('--out', type=Path, default=None,
-                     help='output folder (default: replay_<recording name>); a new or empty folder, or one an earlier replay wrote (replaced whole)')
+                     help='output folder (default: replay_<recording name>); a new or empty '
+                     'folder, or one an earlier replay wrote (replaced whole). With several '
+                     'recordings: the folder that holds their replay_<name> folders')
     out.add_argument('--json', action='store_true', help='print the report to stdout')
     out.add_argument('--quiet', action='store_true', help='no progress on stderr')
     out.add_argument('--debug', action='store_true', help='tracebacks for internal errors')
+    work = parser.add_argument_group('workers')
+    work.add_argument('--jobs', type=int, default=1, metavar='N',
+                      help='worker processes for the recordings and models, one BLAS thread '
+                      'each (1: in this process); results do not depend on it')
+    work.add_argument('--scheduler', metavar='ADDRESS', default=None,
+                      help='send the recordings and models to the Dask scheduler at ADDRESS '
+                      '(tcp://host:8786); needs pip install snet_ros[cluster]')
     return parser
 
 
@@ -120,6 +145,8 @@ def _check_opts(opts):
         raise ReplayError(f'--sensors: must be >= 1, got {opts.sensors}')
     if opts.rate_hz is not None and not opts.rate_hz > 0:
         raise ReplayError(f'--rate-hz: must be > 0, got {opts.rate_hz}')
+    if getattr(opts, 'jobs', 1) < 1:
+        raise ReplayError(f'--jobs: must be >= 1, got {opts.jobs}')
 
 
 # ---------------------------------------------------------------------------------------------
@@ -185,6 +212,21 @@ def _why_no_triplets(path, frames, poses, stats, dt_s, tol_s, gap_factor):
     return f'builder counters {stats.as_dict()}'
 
 
+def _single_path(path):
+    """``path``, or the one element of a list of paths (``parse_args`` gives a list)."""
+    if isinstance(path, (list, tuple)):
+        if len(path) != 1:
+            msg = f'expected one recording, got {len(path)}'
+            raise ReplayError(msg)
+        return Path(path[0])
+    return Path(path)
+
+
+def _for_recording(opts, path):
+    """Copy ``opts`` for the one recording ``path``."""
+    return argparse.Namespace(**{**vars(opts), 'path': Path(path)})
+
+
 def _open(opts):
     from snet_ros.io.recordings import open_recording
     kwargs = {}
@@ -227,6 +269,7 @@ def load_triplets(opts, progress=None):
     from snet_ros.io.recordings import RecordingError
     from snet_ros.io.triplet_builder import build_triplets
 
+    opts = _for_recording(opts, _single_path(opts.path))
     progress = progress or (lambda text: None)
     retina = tuple(opts.retina) * 2 if len(opts.retina) == 1 else tuple(opts.retina)
     tol_s, gap_factor = 0.02 * opts.dt, 2.0
@@ -303,8 +346,43 @@ def _make_models(opts, n_actions, retina):
     return models
 
 
-def fit_models(triplets, split, opts, progress=None):
+def _fit_one(triplets, split, opts, name, say):
+    """Fit the model ``name`` of :func:`_make_models`; return ``(model or None, result)``.
+
+    A task of :class:`snet_ros.core.parallel.TaskRunner`: it may run in a worker process.
+    """
+    sets = {set_name: triplets.subset(idx) for set_name, idx in
+            (('train', split.train), ('val', split.val), ('test', split.test)) if idx.size}
+    val = sets['val'].as_fit_args() if 'val' in sets else None
+    model = _make_models(opts, triplets.n_actions, triplets.retina_shape)[name]
+    start = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter('always')
+        try:
+            model.fit(*sets['train'].as_fit_args(), validation=val)
+        except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
+            res = {'error': ' '.join(str(err).split())}
+            say(f'{name}: fit failed: {res["error"]}')
+            return None, res
+    res = {'fit_time_s': round(time.perf_counter() - start, 3),
+           'n_iter': int(getattr(model, 'n_iter_', 0))}
+    for set_name in ('train', 'val', 'test'):
+        data = sets.get(set_name)
+        res[f'{set_name}_rmse'] = None if data is None else model.rmse(*data.as_fit_args())
+    res['parameter_counts'] = model.parameter_counts()
+    res['warnings'] = sorted({' '.join(str(w.message).split()) for w in caught})
+    test = res['test_rmse']
+    say(f'{name}: train RMSE {res["train_rmse"]:.4f}, test RMSE '
+        f'{"n/a" if test is None else format(test, ".4f")} '
+        f'({res["n_iter"]} iterations, {res["fit_time_s"]:.1f} s)')
+    return model, res
+
+
+def fit_models(triplets, split, opts, progress=None, runner=None):
     """Fit every model on ``split.train`` (early stopping on ``split.val``); score all sets.
+
+    ``runner`` (:class:`snet_ros.core.parallel.TaskRunner`) fits the models as independent
+    tasks; default: one after another in this process.
 
     Returns
     -------
@@ -314,33 +392,17 @@ def fit_models(triplets, split, opts, progress=None):
         Per model: ``train_rmse``, ``val_rmse``, ``test_rmse`` (None for an empty set),
         ``fit_time_s``, ``n_iter``, ``parameter_counts``, ``warnings`` (or ``error``).
     """
+    from snet_ros.core.parallel import TaskRunner
     progress = progress or (lambda text: None)
-    sets = {name: triplets.subset(idx) for name, idx in
-            (('train', split.train), ('val', split.val), ('test', split.test)) if idx.size}
-    val = sets['val'].as_fit_args() if 'val' in sets else None
+    runner = runner if runner is not None else TaskRunner()
+    names = list(_make_models(opts, triplets.n_actions, triplets.retina_shape))
+    outputs = runner.map(_fit_one, [(triplets, split, opts, name) for name in names],
+                         say=progress)
     fitted, results = {}, {}
-    for name, model in _make_models(opts, triplets.n_actions, triplets.retina_shape).items():
-        start = time.perf_counter()
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter('always')
-            try:
-                model.fit(*sets['train'].as_fit_args(), validation=val)
-            except (ValueError, np.linalg.LinAlgError, FloatingPointError) as err:
-                results[name] = {'error': ' '.join(str(err).split())}
-                progress(f'{name}: fit failed: {results[name]["error"]}')
-                continue
-        res = {'fit_time_s': round(time.perf_counter() - start, 3),
-               'n_iter': int(getattr(model, 'n_iter_', 0))}
-        for set_name in ('train', 'val', 'test'):
-            data = sets.get(set_name)
-            res[f'{set_name}_rmse'] = None if data is None else model.rmse(*data.as_fit_args())
-        res['parameter_counts'] = model.parameter_counts()
-        res['warnings'] = sorted({' '.join(str(w.message).split()) for w in caught})
-        results[name], fitted[name] = res, model
-        test = res['test_rmse']
-        progress(f'{name}: train RMSE {res["train_rmse"]:.4f}, test RMSE '
-                 f'{"n/a" if test is None else format(test, ".4f")} '
-                 f'({res["n_iter"]} iterations, {res["fit_time_s"]:.1f} s)')
+    for name, (model, res) in zip(names, outputs):
+        results[name] = res
+        if model is not None:
+            fitted[name] = model
     return fitted, results
 
 
@@ -500,8 +562,51 @@ def _publish(tmp, out):
 # ---------------------------------------------------------------------------------------------
 # driver
 
-def replay(opts, progress=None):
+def out_folders(paths, out=None):
+    """Return the output folder of each recording (absolute paths), in order.
+
+    One recording: ``out`` itself (default ``replay_<stem>``). Several: ``out/replay_<stem>``
+    (default: in the working directory); the stems must differ.
+
+    Raises
+    ------
+    ReplayError
+        If two recordings would share an output folder.
+    """
+    paths = [Path(p) for p in paths]
+    if len(paths) == 1:
+        folder = out if out is not None else Path(f'replay_{paths[0].stem}')
+        return [Path(os.path.abspath(folder))]
+    parent = Path(os.path.abspath(out if out is not None else '.'))
+    folders, seen = [], {}
+    for path in paths:
+        folder = parent / f'replay_{path.stem}'
+        if folder in seen:
+            raise ReplayError(f'{path}: its output folder {folder} is also that of '
+                              f'{seen[folder]}; replay recordings with different names, or '
+                              'one at a time with their own --out')
+        seen[folder] = path
+        folders.append(folder)
+    return folders
+
+
+def _load_one(opts, say):
+    """Read one recording into triplets (a TaskRunner task); ``(triplets, ..., seconds)``."""
+    start = time.perf_counter()
+    triplets, quantiser, stats, info = load_triplets(opts, say)
+    return triplets, quantiser, stats.as_dict(), info, time.perf_counter() - start
+
+
+def _prefixed(progress, prefix):
+    return progress if not prefix else (lambda text: progress(prefix + text))
+
+
+def replay(opts, progress=None, runner=None):
     """Run the whole replay for parsed ``opts``; return the report (dict).
+
+    With several recordings in ``opts.path`` the list of their reports, in order (see
+    "Several recordings" above). ``runner`` (:class:`snet_ros.core.parallel.TaskRunner`)
+    reads the recordings and fits the models; default: one after another in this process.
 
     Raises
     ------
@@ -509,20 +614,49 @@ def replay(opts, progress=None):
         For bad input; nothing is written then.
     """
     from snet_ros import __version__
+    from snet_ros.core.parallel import TaskRunner
     from snet_ros.core.splits import split_blocks
 
     progress = progress or (lambda text: None)
+    runner = runner if runner is not None else TaskRunner()
     start = time.perf_counter()
     _check_opts(opts)
-    out = opts.out if opts.out is not None else Path(f'replay_{Path(opts.path).stem}')
-    out = Path(os.path.abspath(out))
-    check_out_folder(out, [opts.path])
-    triplets, quantiser, stats, info = load_triplets(opts, progress)
-    t_read = time.perf_counter() - start
-    split = split_blocks(len(triplets), opts.blocks, opts.val_fraction, opts.test_fraction,
-                         opts.seed)
-    progress(f'split: {split.note}')
-    models, results = fit_models(triplets, split, opts, progress)
+    paths = list(opts.path) if isinstance(opts.path, (list, tuple)) else [opts.path]
+    folders = out_folders(paths, opts.out)
+    for folder in folders:
+        check_out_folder(folder, paths)
+    per = [_for_recording(opts, path) for path in paths]
+    prefixes = [''] if len(paths) == 1 else [f'{Path(p).name}: ' for p in paths]
+    loaded = []
+    # a bad recording raises here, before any model is fitted or folder written
+    for k, out in enumerate(runner.map(_load_one, [(o,) for o in per], say=progress)):
+        loaded.append(out)
+    jobs, splits = [], []
+    for k, (o, (triplets, _, _, _, _)) in enumerate(zip(per, loaded)):
+        split = split_blocks(len(triplets), o.blocks, o.val_fraction, o.test_fraction, o.seed)
+        splits.append(split)
+        _prefixed(progress, prefixes[k])(f'split: {split.note}')
+        names = list(_make_models(o, triplets.n_actions, triplets.retina_shape))
+        jobs += [(k, name, (triplets, split, o, name)) for name in names]
+    fits = runner.map(_fit_one, [args for _, _, args in jobs], say=progress)
+    reports = []
+    for k, (o, out, split) in enumerate(zip(per, folders, splits)):
+        triplets, quantiser, stats, info, t_read = loaded[k]
+        models, results = {}, {}
+        for (owner, name, _), (model, res) in zip(jobs, fits):
+            if owner == k:
+                results[name] = res
+                if model is not None:
+                    models[name] = model
+        reports.append(_finish(o, out, triplets, quantiser, stats, info, t_read, split,
+                               models, results, __version__, start,
+                               _prefixed(progress, prefixes[k])))
+    return reports[0] if len(reports) == 1 else reports
+
+
+def _finish(opts, out, triplets, quantiser, stats, info, t_read, split, models, results,
+            version, start, progress):
+    """Build the report of one recording and publish its folder ``out``; return the report."""
     settings = {'dt_s': opts.dt, 'retina_shape': list(triplets.retina_shape),
                 'n_bins': opts.bins, 'frame': opts.frame, 'interpolation': opts.interpolation,
                 'sensors': list(dict.fromkeys(opts.sensors)), 'motors': opts.motors,
@@ -538,8 +672,8 @@ def replay(opts, progress=None):
         'motion_range': {'min': triplets.motion.min(axis=0).tolist(),
                          'max': triplets.motion.max(axis=0).tolist(),
                          'axes': ['dx', 'dy', 'dz', 'dyaw']},
-        'builder_stats': stats.as_dict(), 'split': split.as_dict(), 'models': results,
-        'snet_ros_version': __version__,
+        'builder_stats': stats, 'split': split.as_dict(), 'models': results,
+        'snet_ros_version': version,
         'timing_s': {'read_and_triplets': round(t_read, 3)},
     }
     parent = out.parent
@@ -565,9 +699,11 @@ def main(args=None):
     parser = build_parser()
     opts = parser.parse_args(argv)
     progress = _Progress(opts.quiet)
+    from snet_ros.core.parallel import TaskRunner, WorkerSetupError
     try:
-        report = replay(opts, progress)
-    except ReplayError as err:
+        with TaskRunner(max(1, opts.jobs), opts.scheduler) as runner:
+            report = replay(opts, progress, runner)
+    except (ReplayError, WorkerSetupError) as err:
         print(f'replay: error: {" ".join(str(err).split())}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
