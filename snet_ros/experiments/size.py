@@ -58,7 +58,7 @@ def _size_fit(environment, env_size, seed, protocol, r, ns, n_motors, n_per_acti
               prefix, say):
     """One (run, size) fit of :func:`run_size`, a task of :class:`TaskRunner`."""
     prot = get_protocol(protocol)
-    load_environment(environment, size=env_size, seed=seed)   # a bad path fails here, once
+    env = load_environment(environment, size=env_size, seed=seed)
     seed_r = int(seed) + r
     train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
     model, secs = fit_snet(train, val, n_sensors=ns, n_motors=n_motors, seed=seed_r,
