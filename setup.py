@@ -34,6 +34,8 @@ setup(
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
     data_files=data_files,
+    # the built-in photographs (CC0, licence in their SOURCE.md): pip and colcon install them
+    package_data={'snet_ros.sim': ['textures/*.png', 'textures/SOURCE.md']},
     # rclpy and the msg packages come from ROS (or the ros-jazzy-* wheels that
     # scripts/setup.sh installs), so they are deliberately not listed here.
     install_requires=[
@@ -44,8 +46,11 @@ setup(
         'pymavlink',
         'matplotlib',
     ],
+    # --scheduler (Dask distributed) for snet-experiment and replay; not needed otherwise
+    extras_require={'cluster': ['dask[distributed]']},
     python_requires='>=3.11',
-    zip_safe=True,
+    # the photographs are read from files next to the code
+    zip_safe=False,
     maintainer='snet_ros team',
     maintainer_email='snet-ros@example.com',
     description='Sensorimotor Network (SNet) image prediction as ROS 2 Jazzy nodes.',

@@ -26,15 +26,14 @@ from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
 from snet_ros.sim import get_environment, make_splits
 
-_GRAVEL = Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures' / 'gravel.png'
 # side: (n_sensors, training triplets per action, environment size)
 SIZES = {7: (4, 20, 256), 9: (6, 20, 256), 15: (9, 100, 1024)}
 
 
 def _scenes(quick):
     names = ['texture'] if quick else ['texture', 'dstripes']
-    if not quick and _GRAVEL.is_file():
-        names.append(str(_GRAVEL))
+    if not quick:
+        names.append('gravel')           # the packaged photograph
     return names
 
 

@@ -27,7 +27,6 @@ the plateau when plain never gets there). Peak memory is tracemalloc's peak duri
 """
 
 import argparse
-from pathlib import Path
 import time
 import tracemalloc
 import warnings
@@ -35,9 +34,7 @@ import warnings
 from snet_ros.core import _solver
 from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
-from snet_ros.sim import load_environment, make_environment, make_splits
-
-_GRAVEL = Path(__file__).resolve().parents[1] / '..' / 'shared' / 'data' / 'textures' / 'gravel.png'
+from snet_ros.sim import get_environment, make_environment, make_splits
 
 
 class _Counter:
@@ -64,9 +61,7 @@ class _Counter:
 
 
 def _environment():
-    if _GRAVEL.is_file():
-        return 'gravel', load_environment(_GRAVEL)
-    return 'texture', make_environment('texture', random_state=0)
+    return 'gravel', get_environment('gravel')      # the packaged photograph
 
 
 def _peak_mb(make_model, train, val, n_iter=5):

@@ -89,6 +89,21 @@ def test_colcon_installed_package_imports_from_install_tree(colcon_install, tmp_
     assert Path(proc.stdout.strip()).resolve().is_relative_to(site.resolve())
 
 
+def test_colcon_installs_the_built_in_photographs_with_their_licence(colcon_install, tmp_path):
+    site = colcon_install / 'snet_ros' / 'lib' / PY_DIR / 'site-packages'
+    textures = site / 'snet_ros' / 'sim' / 'textures'
+    assert sorted(p.name for p in textures.iterdir()) == ['SOURCE.md', 'brick.png', 'grass.png',
+                                                           'gravel.png']
+    env = _clean_env(tmp_path)
+    env['PYTHONPATH'] = str(site)
+    proc = subprocess.run(
+        [sys.executable, '-c', "from snet_ros.sim import get_environment as g; "
+         "print(g('gravel').shape)"],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == '(512, 512)'
+
+
 def test_package_xml_declares_ament_python_and_apache_license():
     root = ET.parse(REPO_ROOT / 'package.xml').getroot()
     assert root.get('format') == '3'

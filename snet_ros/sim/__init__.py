@@ -2,7 +2,15 @@
 # SPDX-License-Identifier: Apache-2.0
 """Simulated environments, the ActXY/ActRZ protocols and an oracle predictor (paper IV-A)."""
 
-from .environments import ENVIRONMENT_NAMES, get_environment, load_environment, make_environment
+from .environments import (
+    ENVIRONMENT_NAMES,
+    GENERATED_NAMES,
+    PHOTO_NAMES,
+    get_environment,
+    load_environment,
+    make_environment,
+    photo_path,
+)
 from .oracle import OracleWarpPredictor
 from .protocols import (
                         ACT_RZ,
@@ -15,6 +23,7 @@ from .protocols import (
 )
 from .retina import sample_retina
 
-__all__ = ['ACT_RZ', 'ACT_XY', 'ENVIRONMENT_NAMES', 'PROTOCOL_NAMES', 'OracleWarpPredictor',
-           'Protocol', 'get_environment', 'get_protocol', 'load_environment', 'make_environment',
-           'make_splits', 'make_triplets', 'sample_retina']
+__all__ = ['ACT_RZ', 'ACT_XY', 'ENVIRONMENT_NAMES', 'GENERATED_NAMES', 'PHOTO_NAMES',
+           'PROTOCOL_NAMES', 'OracleWarpPredictor', 'Protocol', 'get_environment', 'get_protocol',
+           'load_environment', 'make_environment', 'make_splits', 'make_triplets', 'photo_path',
+           'sample_retina']

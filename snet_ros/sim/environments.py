@@ -12,8 +12,14 @@ Built-in images are square float64 arrays in [0, 1], generated from a
 * ``'dstripes'``: the same stripes at 45 degrees (period 7 px across the stripes).
 * ``'dots'``: bright antialiased dots of radius 2-4 px on a dark background.
 
-The paper's natural environment is "a textured picture of dry soil"; any image file can be
-used instead through :func:`load_environment` (e.g. a gravel photograph).
+Three photographs ship with the package (``snet_ros/sim/textures/``, CC0, see the
+``SOURCE.md`` there), 512x512 grayscale, returned at their own size:
+
+* ``'gravel'``: the closest to the paper's natural environment, "a textured picture of dry
+  soil" (the paper's own 2448x2448 image is not available);
+* ``'grass'`` and ``'brick'``.
+
+Any other image file can be used through :func:`load_environment`.
 """
 
 from pathlib import Path
@@ -22,9 +28,15 @@ import numpy as np
 
 from ..core.validation import check_random_state
 
-__all__ = ['ENVIRONMENT_NAMES', 'make_environment', 'load_environment', 'get_environment']
+__all__ = ['ENVIRONMENT_NAMES', 'GENERATED_NAMES', 'PHOTO_NAMES', 'make_environment',
+           'load_environment', 'get_environment', 'photo_path']
 
-ENVIRONMENT_NAMES = ('texture', 'vstripes', 'dstripes', 'dots')
+#: Environments generated from a seed at any size (:func:`make_environment`).
+GENERATED_NAMES = ('texture', 'vstripes', 'dstripes', 'dots')
+#: Photographs shipped with the package (:func:`photo_path`).
+PHOTO_NAMES = ('gravel', 'grass', 'brick')
+#: Every built-in name :func:`get_environment` accepts.
+ENVIRONMENT_NAMES = GENERATED_NAMES + PHOTO_NAMES
 
 _MIN_SIZE = 32
 _STRIPE_PERIOD = 7.0
@@ -166,8 +178,10 @@ def make_environment(name, size=1024, random_state=0):
         Intensities in [0, 1].
     """
     if name not in _MAKERS:
+        hint = (' (a photograph: use get_environment, which returns it at its own size)'
+                if name in PHOTO_NAMES else '')
         msg = (f'make_environment (name): unknown environment {name!r}; expected one of '
-               f'{ENVIRONMENT_NAMES}')
+               f'{GENERATED_NAMES}{hint}')
         raise ValueError(msg)
     if not isinstance(size, (int, np.integer)) or size < _MIN_SIZE:
         msg = f'make_environment (size): expected an int >= {_MIN_SIZE}, got {size!r}'
@@ -175,6 +189,25 @@ def make_environment(name, size=1024, random_state=0):
     rng = check_random_state(random_state)
     env = _MAKERS[name](int(size), rng)
     return np.clip(env, 0.0, 1.0)
+
+
+def photo_path(name):
+    """Path of the packaged photograph ``name`` (one of :data:`PHOTO_NAMES`).
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a packaged photograph, or its file is missing from the installation.
+    """
+    if name not in PHOTO_NAMES:
+        msg = f'photo_path (name): {name!r} is not one of the packaged photographs {PHOTO_NAMES}'
+        raise ValueError(msg)
+    path = Path(__file__).resolve().parent / 'textures' / f'{name}.png'
+    if not path.is_file():
+        msg = (f'photo_path: the packaged photograph {str(path)!r} is missing; reinstall '
+               'snet_ros (setup.py package_data ships snet_ros/sim/textures/*.png)')
+        raise ValueError(msg)
+    return path
 
 
 def load_environment(path, min_size=_MIN_SIZE):
@@ -221,7 +254,8 @@ def get_environment(spec, size=1024, random_state=0):
     spec : str, os.PathLike or ndarray of shape (H, W)
         One of :data:`ENVIRONMENT_NAMES`, a path to an image file, or an image in [0, 1].
     size, random_state
-        Passed to :func:`make_environment` for built-in names.
+        Passed to :func:`make_environment` for generated names; a photograph
+        (:data:`PHOTO_NAMES`) comes at its own size and needs no seed.
 
     Returns
     -------
@@ -240,6 +274,8 @@ def get_environment(spec, size=1024, random_state=0):
         return env
     if isinstance(spec, str) and spec in _MAKERS:
         return make_environment(spec, size=size, random_state=random_state)
+    if isinstance(spec, str) and spec in PHOTO_NAMES:
+        return load_environment(photo_path(spec))
     if isinstance(spec, str) and not Path(spec).suffix and not Path(spec).exists():
         msg = (f'get_environment (spec): {spec!r} is neither a built-in environment '
                f'{ENVIRONMENT_NAMES} nor an image file')

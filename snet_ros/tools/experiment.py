@@ -61,8 +61,8 @@ def build_parser():
     p = sub.add_parser('compare', help='SNet vs linear and tanh NNet (Tables I/II, IV-B)')
     p.add_argument('--protocol', choices=('xy', 'rz'), default='xy')
     p.add_argument('--environment', default='texture',
-                   help="built-in name (texture, vstripes, dstripes, dots) or an image path "
-                        "(default 'texture')")
+                   help="built-in name (texture, vstripes, dstripes, dots; photographs "
+                        "gravel, grass, brick) or an image path (default 'texture')")
     p.add_argument('--n-per-action', type=int, default=None,
                    help='train/test triplets per action (default 100, 30 with --quick)')
     _add_common(p)

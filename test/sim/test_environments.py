@@ -10,16 +10,18 @@ import pytest
 
 from snet_ros.sim.environments import (
     ENVIRONMENT_NAMES,
+    GENERATED_NAMES,
+    PHOTO_NAMES,
     get_environment,
     load_environment,
     make_environment,
+    photo_path,
 )
 
-DATA = Path(__file__).resolve().parents[2] / '..' / 'shared' / 'data'
-GRAVEL = DATA / 'textures' / 'gravel.png'
+SETUP = Path(__file__).resolve().parents[2] / 'setup.py'
 
 
-@pytest.mark.parametrize('name', ENVIRONMENT_NAMES)
+@pytest.mark.parametrize('name', GENERATED_NAMES)
 def test_environments_are_square_in_unit_range_and_deterministic(name):
     env = make_environment(name, size=96, random_state=3)
     assert env.shape == (96, 96)
@@ -91,10 +93,26 @@ def test_load_environment_reads_16_bit_images_to_unit_range(tmp_path):
     assert env[0, 0] == 0 and env[1, 1] == 1
 
 
-@pytest.mark.skipif(not GRAVEL.is_file(), reason='shared gravel texture not available')
-def test_load_environment_reads_the_shared_gravel_photograph():
-    env = load_environment(GRAVEL)
+@pytest.mark.parametrize('name', PHOTO_NAMES)
+def test_packaged_photographs_are_built_in_environments(name):
+    assert name in ENVIRONMENT_NAMES
+    env = get_environment(name, size=96, random_state=5)      # own size, no seed needed
     assert env.shape == (512, 512)
     assert env.dtype == np.float64
     assert 0 <= env.min() < env.max() <= 1
     assert env.std() > 0.05
+    np.testing.assert_array_equal(env, load_environment(photo_path(name)))
+
+
+def test_packaged_photographs_carry_their_licence_and_are_installed_by_setup():
+    source = (photo_path('gravel').parent / 'SOURCE.md').read_text()
+    assert 'CC0' in source and all(f'{name}.png' in source for name in PHOTO_NAMES)
+    setup = SETUP.read_text()
+    assert "'textures/*.png'" in setup and "'textures/SOURCE.md'" in setup
+
+
+def test_make_environment_points_a_photograph_name_to_get_environment():
+    with pytest.raises(ValueError, match='get_environment'):
+        make_environment('gravel', 64)
+    with pytest.raises(ValueError, match='not one of the packaged photographs'):
+        photo_path('texture')
