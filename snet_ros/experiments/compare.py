@@ -33,7 +33,7 @@ from ._common import (
 )
 
 __all__ = ['MODEL_NAMES', 'NET_NAMES', 'REFERENCE_NAMES', 'PAPER', 'PROTOTYPE', 'STRIP_ACTIONS',
-           'FLOW_ACTIONS', 'run_compare', 'action_id']
+           'FLOW_ACTIONS', 'SIGNIFICANCE', 'run_compare', 'action_id', 'paired_tests']
 
 NET_NAMES = ('SNet', 'NNet', 'nNNet')
 REFERENCE_NAMES = ('identity', 'patch mean', 'oracle warp')
@@ -58,6 +58,65 @@ STRIP_ACTIONS = {'xy': [(4, -4), (-2, 3), (0, 0)], 'rz': [(-75, 1.2), (50, 1.0),
 #: Actions of the flow maps (Fig. 8 uses the first of each, Fig. 9 all).
 FLOW_ACTIONS = {'xy': [(4, 4), (4, 0), (0, 4), (-4, 0), (0, -4), (-4, -4)],
                 'rz': [(50, 1.0), (-50, 1.0), (100, 1.0), (-100, 1.0), (0, 1.2), (0, 0.8)]}
+
+
+#: Level of the paired tests (Fig. 4's "significant").
+SIGNIFICANCE = 0.05
+
+
+def paired_tests(rmse_runs, nets=('NNet', 'nNNet'), alpha=SIGNIFICANCE):
+    """Wilcoxon signed-rank test of SNet against each net over the paired runs (Fig. 4).
+
+    Run ``r`` of every model shares its data, so the test RMSEs pair by run; the test asks
+    whether the paired differences ``SNet - net`` are centred on zero (two-sided,
+    :func:`scipy.stats.wilcoxon`, exact for small samples without ties). With ``n`` runs the
+    smallest two-sided p-value the exact test can give is ``2 / 2**n``: 6 runs or more are
+    needed to reach 0.05.
+
+    Parameters
+    ----------
+    rmse_runs : dict of str to list of float
+        Per model the test RMSE of each run (``'SNet'`` and every name in ``nets``).
+    nets : tuple of str, default=('NNet', 'nNNet')
+    alpha : float, default=0.05
+
+    Returns
+    -------
+    dict of str to dict
+        Per net: ``n_runs``, ``snet_lower`` (runs where SNet's RMSE is lower),
+        ``median_diff`` (median of SNet - net), ``statistic``, ``p_value`` (None when every
+        difference is zero or there is one run), ``significant`` (``p_value < alpha``),
+        ``min_p`` (``2 / 2**n``) and ``note``.
+    """
+    from scipy.stats import wilcoxon
+    snet = np.asarray(rmse_runs['SNet'], dtype=np.float64)
+    out = {}
+    for net in nets:
+        other = np.asarray(rmse_runs[net], dtype=np.float64)
+        if other.shape != snet.shape:
+            msg = (f'paired_tests (rmse_runs): {net} has {other.size} runs, SNet '
+                   f'{snet.size}; the test pairs them by run')
+            raise ValueError(msg)
+        diff = snet - other
+        entry = {'test': 'Wilcoxon signed-rank, two-sided', 'n_runs': int(diff.size),
+                 'snet_lower': int(np.sum(diff < 0)),
+                 'median_diff': float(np.median(diff)) if diff.size else None,
+                 'statistic': None, 'p_value': None, 'significant': False,
+                 'min_p': float(2.0 / 2.0 ** diff.size) if diff.size else None, 'note': ''}
+        if diff.size < 2:
+            entry['note'] = 'a paired test needs at least 2 runs'
+        elif not np.any(diff):
+            entry['note'] = 'every paired difference is zero'
+        else:
+            res = wilcoxon(snet, other, alternative='two-sided')
+            entry['statistic'] = float(res.statistic)
+            entry['p_value'] = float(res.pvalue)
+            entry['significant'] = bool(res.pvalue < alpha)
+            if entry['min_p'] >= alpha:
+                entry['note'] = (f'{diff.size} runs cannot reach p < {alpha:g} '
+                                 f'(smallest possible p {entry["min_p"]:.3g})')
+        out[net] = entry
+    return out
 
 
 def action_id(protocol, params):
@@ -207,7 +266,8 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
         ``rmse_runs``, ``params_all``, ``params_nonzero``, ``params_ge_1e-3`` (means over runs;
         ``*_runs`` lists per run), ``fit_s_runs``; ``runs`` (per run: RMSEs, times, SNet
         iterations, ``snet_beat_both``, ``rf_components``, ``rfs_contiguous``); ``summary``
-        counts; ``per_pixel_rmse`` (mean over runs of each run's per-pixel RMSE) for SNet and
+        counts; ``paired_tests`` (:func:`paired_tests`: SNet against each net over the runs);
+        ``per_pixel_rmse`` (mean over runs of each run's per-pixel RMSE) for SNet and
         NNet; ``example`` (run 0's SNet for the figures); ``paper`` and ``prototype`` values.
     """
     prot = get_protocol(protocol)
@@ -250,7 +310,8 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
                 'n_sensors': 9, 'n_motors': 9, 'n_hidden': 9, 'snet_max_iter': int(max_iter),
                 'tanh_max_iter': tanh_max_iter,
                 'version': package_version()}
+    tests = paired_tests({name: models[name]['rmse_runs'] for name in NET_NAMES})
     return {'experiment': 'compare', 'settings': settings, 'models': models, 'runs': records,
-            'summary': summary,
+            'summary': summary, 'paired_tests': tests,
             'per_pixel_rmse': {k: to_list(np.mean(v, axis=0)) for k, v in per_pixel.items()},
             'example': example, 'paper': PAPER[prot.name], 'prototype': PROTOTYPE[prot.name]}

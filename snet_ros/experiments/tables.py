@@ -127,6 +127,26 @@ def compare_tables(result):
         columns=['model', 'RMSE', 'RMSE / SNet', 'prototype (gravel, 3 seeds)'], rows=rows,
         note="identity: i1' = i0; patch mean: i1' = mean(i0); oracle warp: i0 warped by the "
              'true action (pixels from outside i0 get its mean).'))
+    tests = result.get('paired_tests')
+    if tests:
+        rows = []
+        for net, t in tests.items():
+            p = t['p_value']
+            rows.append([f'SNet vs {net}', str(t['n_runs']), f"{t['snet_lower']}",
+                         'n/a' if t['median_diff'] is None else f"{t['median_diff']:+.4f}",
+                         'n/a' if t['statistic'] is None else f"{t['statistic']:g}",
+                         'n/a' if p is None else f'{p:.3g}',
+                         'yes' if t['significant'] else 'no'])
+        notes = sorted({t['note'] for t in tests.values() if t['note']})
+        tables.append(Table(
+            key=f'compare-{prot}-tests',
+            title=f'Fig. 4, {exp}: paired Wilcoxon signed-rank test of the test RMSEs over runs',
+            columns=['pair', 'runs', 'SNet lower in', 'median SNet - net', 'W', 'p',
+                     'p < 0.05'],
+            rows=rows,
+            note=('Two-sided, paired by run (each run fits every model on the same data); the '
+                  'paper calls the difference in Fig. 4 significant without naming a test.'
+                  + ''.join(f' {n}.' for n in notes))))
     rows = []
     for rec in result['runs']:
         rows.append([str(rec['run']), str(rec['seed']), fmt_rmse(rec['rmse']['SNet']),

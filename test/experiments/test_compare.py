@@ -76,3 +76,39 @@ def test_action_id_finds_paper_actions_and_refuses_unknown():
 def test_run_compare_refuses_zero_runs():
     with pytest.raises(ValueError, match='runs'):
         compare.run_compare('xy', **dict(TINY, runs=0))
+
+
+def test_paired_tests_match_scipy_wilcoxon_and_flag_significance():
+    from scipy.stats import wilcoxon
+    rng = np.random.default_rng(0)
+    snet = list(0.10 + 0.002 * rng.random(8))
+    nnet = [v + 0.01 + 0.001 * k for k, v in enumerate(snet)]     # SNet lower in every run
+    tied = list(snet)
+    tests = compare.paired_tests({'SNet': snet, 'NNet': nnet, 'nNNet': tied})
+    t = tests['NNet']
+    ref = wilcoxon(snet, nnet, alternative='two-sided')
+    assert t['p_value'] == pytest.approx(ref.pvalue) and t['statistic'] == ref.statistic
+    assert t['p_value'] == pytest.approx(2 / 2 ** 8)               # exact: all 8 signs agree
+    assert t['significant'] and t['snet_lower'] == 8 and t['median_diff'] < 0
+    assert tests['nNNet']['p_value'] is None and not tests['nNNet']['significant']
+    assert 'zero' in tests['nNNet']['note']
+
+
+def test_paired_tests_say_when_too_few_runs_can_reach_significance():
+    t = compare.paired_tests({'SNet': [0.1, 0.2], 'NNet': [0.2, 0.3], 'nNNet': [0.3, 0.1]})
+    assert t['NNet']['p_value'] == pytest.approx(0.5) and not t['NNet']['significant']
+    assert 'cannot reach p < 0.05' in t['NNet']['note']
+    with pytest.raises(ValueError, match='pairs them by run'):
+        compare.paired_tests({'SNet': [0.1, 0.2], 'NNet': [0.2], 'nNNet': [0.3, 0.1]})
+
+
+def test_run_compare_reports_and_tabulates_the_paired_tests(result):
+    tests = result['paired_tests']
+    assert set(tests) == {'NNet', 'nNNet'}
+    for net, t in tests.items():
+        assert t['n_runs'] == 2
+        assert t['snet_lower'] == sum(r['rmse']['SNet'] < r['rmse'][net] for r in result['runs'])
+    table = next(t for t in compare_tables(result) if t.key == 'compare-xy-tests')
+    assert [row[0] for row in table.rows] == ['SNet vs NNet', 'SNet vs nNNet']
+    assert table.rows[0][5] == ('n/a' if tests['NNet']['p_value'] is None
+                                else f"{tests['NNet']['p_value']:.3g}")
