@@ -153,6 +153,9 @@ class SolverSettings:
     max_iter: int = 500
     patience: int = 10
     tol: float = 1e-4
+    # the plateau rule (see run); window 0 turns it off
+    plateau_window: int = 0
+    plateau_tol: float = 0.0
     p_steps: int = 30
     m_steps: int = 30
     s_steps: int = 10
@@ -178,6 +181,7 @@ class SolverState:
     P: np.ndarray
     eta_S: float = 1.0
     history: list = field(default_factory=list)
+    stop_reason: str = ''       # set by run: 'plateau', 'patience', 'time_budget' or 'max_iter'
 
 
 def init_state(n_pixels, n_actions, n_sensors, n_motors, rng, noise=0.01,
@@ -635,12 +639,21 @@ def validation_rmse(S, Pa, data):
 # -- Algorithm 1 ----------------------------------------------------------------------------------
 
 def run(state, data, settings, val_data=None, callback=None, time_budget_s=None):
-    """Run Algorithm 1 from ``state`` until the stopping rule; return ``(best, n_iter, stopped)``.
+    """Iterate from ``state`` until a stopping rule; return ``(best, n_iter, stopped)``.
 
-    Stopping rule: with ``m`` the monitored RMSE (validation if given, else training), stop after
-    iteration ``k`` once ``m_best`` has not improved by a relative ``tol`` for ``patience``
-    consecutive iterations, i.e. ``m_k > m_best * (1 - tol)`` for the last ``patience`` ``k``.
-    The parameters of the best iteration are returned (early stopping).
+    The iterations are those of ``settings`` (the joint solver, the alternating blocks or
+    Algorithm 1's plain steps). With ``m_k`` the monitored RMSE of iteration ``k`` (validation if
+    given, else training) and ``b_k = min(m_1, ..., m_k)``, stop after iteration ``k`` once
+
+    - patience rule: ``m`` has not come below ``r (1 - tol)`` for ``patience`` consecutive
+      iterations, where ``r`` is the last ``m`` that did (``r`` starts at infinity);
+    - plateau rule (``plateau_window`` ``w > 0``): ``b_{k-w} - b_k <= plateau_tol * b_k`` with
+      ``k - w >= max(1, alternating_start)``, i.e. the last ``w`` iterations, all after the
+      alternating start, improved the best by at most a relative ``plateau_tol``;
+    - or the time budget is spent.
+
+    The parameters of the best iteration are returned (early stopping); ``state.stop_reason``
+    says which rule ended the run (``'max_iter'`` if none did).
     """
     n_cells = data.n_samples * data.n_pixels
     start = time.perf_counter()
@@ -651,6 +664,9 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
                           settings.plain)
     best = None
     best_metric, reference, since_best, stopped = np.inf, np.inf, 0, False
+    best_by_iter = []                      # b_k of the plateau rule
+    window = int(settings.plateau_window)
+    state.stop_reason = 'max_iter'
     it = 0
     for it in range(1, settings.max_iter + 1):
         if settings.plain:
@@ -688,15 +704,21 @@ def run(state, data, settings, val_data=None, callback=None, time_budget_s=None)
         if metric < best_metric:
             best_metric = metric
             best = (state.S.copy(), state.M.copy(), state.P.copy(), it)
+        best_by_iter.append(best_metric)
         if metric < reference * (1.0 - settings.tol):
             reference, since_best = metric, 0
         else:
             since_best += 1
             if since_best >= settings.patience:
-                stopped = True
+                stopped, state.stop_reason = True, 'patience'
+                break
+        if window > 0 and it - window >= max(1, settings.alternating_start):
+            gain = best_by_iter[it - window - 1] - best_metric
+            if gain <= settings.plateau_tol * best_metric:
+                stopped, state.stop_reason = True, 'plateau'
                 break
         if time_budget_s is not None and record['time_s'] >= time_budget_s:
-            stopped = True
+            stopped, state.stop_reason = True, 'time_budget'
             break
     if best is None:
         best = (state.S.copy(), state.M.copy(), state.P.copy(), it)

@@ -39,9 +39,30 @@ class SNet(PredictorMixin):
     """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
 
     Predicts the image after a move as ``i1' = S^T (sum_j M[q, j] P_j) S i0`` (paper eq. 2-3) and
-    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with Algorithm 1:
-    sequential projected gradient on P, M and S, the Frobenius norms of S and M held fixed.
-    See :mod:`snet_ros.core._solver` for the step rules.
+    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0``, the Frobenius
+    norms of S and M held fixed with P compensating (``s_norm``, ``m_norm``). The default solver
+    (``solver='fast'``) is not the paper's Algorithm 1 but one bound-constrained L-BFGS-B over S,
+    M and P together per iteration; ``solver='plain'`` is Algorithm 1 (sequential projected
+    gradient on P, M and S) and ``'alternating'`` its blocks solved further. An iteration of one
+    solver is therefore not an iteration of another, nor of the paper's. See
+    :mod:`snet_ros.core._solver` for the step rules and ``docs/DEVIATIONS.md`` for what differs
+    from the paper.
+
+    Stopping rule, with ``m_k`` the monitored RMSE after iteration ``k`` (validation RMSE when
+    ``validation`` is given to ``fit``, else training) and ``b_k = min(m_1, ..., m_k)``: stop
+    after iteration ``k`` when either
+
+    - ``b_{k-w} - b_k <= plateau_tol * b_k``, ``w = plateau_window`` (the plateau rule: the
+      last ``w`` iterations gained at most a relative ``plateau_tol``; the alternating start's
+      iterations are not counted in the window), or
+    - ``m`` has not come below ``r (1 - tol)`` for ``patience`` iterations in a row, ``r`` the
+      last ``m`` that did (the patience rule, the only one before; ``plateau_tol=None`` gives it
+      back alone, as the paper experiments use it).
+
+    The window is counted in iterations, and an iteration does more work on a larger problem
+    (``s_steps`` grows to 100 from 20 000 parameters up), so the plateau rule's tolerance per
+    unit of work falls with the problem's size, where the patience rule's fixed per-iteration
+    ``tol`` made large fits run for many costly iterations of a 0.01% gain each.
 
     Parameters
     ----------
@@ -57,11 +78,16 @@ class SNet(PredictorMixin):
     max_iter : int, default=500
         Maximum number of outer iterations (one P, M and S block each).
     patience : int, default=10
-        Stop once the monitored RMSE has not improved by a relative ``tol`` for this many
-        iterations. The monitored RMSE is the validation RMSE when ``validation`` is given to
-        ``fit``, else the training RMSE. The best iteration's parameters are kept.
+        The patience rule (see above): stop once the monitored RMSE has not improved by a
+        relative ``tol`` for this many iterations. The best iteration's parameters are kept.
     tol : float, default=1e-4
         Relative improvement that resets ``patience``.
+    plateau_window : int, default=3
+        Iterations over which the plateau rule measures the gain of the best monitored RMSE.
+    plateau_tol : float or None, default=2e-3
+        Relative gain over ``plateau_window`` iterations at or below which the plateau rule
+        stops; None turns the rule off (the patience rule alone). ``bench/bench_stopping.py``
+        compares the two rules on 15x15 ExpXY and ExpRZ and on 32x32 / 36 RFs / 16 MFs.
     p_steps, m_steps : int, default=30
         Accelerated projected gradient steps on the (convex, exactly conditioned) P and M blocks
         per iteration with ``solver='alternating'``; before the first iteration of any solver,
@@ -131,12 +157,15 @@ class SNet(PredictorMixin):
         Iteration whose parameters were kept.
     stopped_ : bool
         True if the stopping rule (or the time budget) ended the run, False if ``max_iter`` did.
+    stop_reason_ : str
+        ``'plateau'``, ``'patience'``, ``'time_budget'`` or ``'max_iter'``.
     history_ : list of dict
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
     """
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, p_steps=30, m_steps=30, s_steps=None,
+                 max_iter=500, patience=10, tol=1e-4, plateau_window=3, plateau_tol=2e-3,
+                 p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
                  alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):
         self.n_sensors = n_sensors
@@ -146,6 +175,8 @@ class SNet(PredictorMixin):
         self.max_iter = max_iter
         self.patience = patience
         self.tol = tol
+        self.plateau_window = plateau_window
+        self.plateau_tol = plateau_tol
         self.p_steps = p_steps
         self.m_steps = m_steps
         self.s_steps = s_steps
@@ -162,7 +193,7 @@ class SNet(PredictorMixin):
     # -- configuration ----------------------------------------------------------------------------
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
-                    'tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
+                    'tol', 'plateau_window', 'plateau_tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
                     'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
                     'time_budget_s')
 
@@ -171,7 +202,7 @@ class SNet(PredictorMixin):
         return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):
-        for name in ('n_sensors', 'n_motors', 'max_iter', 'patience'):
+        for name in ('n_sensors', 'n_motors', 'max_iter', 'patience', 'plateau_window'):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
                 msg = f'{caller}: {name} must be a positive integer, got {value!r}'
@@ -200,6 +231,10 @@ class SNet(PredictorMixin):
         if not self.tol >= 0:
             msg = f'{caller}: tol must be >= 0, got {self.tol!r}'
             raise ValueError(msg)
+        if self.plateau_tol is not None and not (
+                isinstance(self.plateau_tol, (int, float, np.floating)) and self.plateau_tol >= 0):
+            msg = f'{caller}: plateau_tol must be None or a number >= 0, got {self.plateau_tol!r}'
+            raise ValueError(msg)
 
     def _settings(self, n_actions, n_pixels):
         plain = self.solver == 'plain'
@@ -212,6 +247,8 @@ class SNet(PredictorMixin):
         s_steps = 1 if plain else int(self.s_steps or default)
         return _solver.SolverSettings(
             max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
+            plateau_window=0 if self.plateau_tol is None else int(self.plateau_window),
+            plateau_tol=float(self.plateau_tol or 0.0),
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
             s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
@@ -285,6 +322,7 @@ class SNet(PredictorMixin):
         self.S_, self.M_, self.P_ = S, M, P
         self.n_pixels_, self.n_actions_ = I0.shape[1], n_actions
         self.n_iter_, self.best_iter_, self.stopped_ = n_iter, best_iter, stopped
+        self.stop_reason_ = state.stop_reason
         self.history_ = state.history
         if not stopped:
             msg = (f'SNet.fit: stopped at max_iter={self.max_iter} before the validation RMSE '
@@ -375,7 +413,8 @@ class SNet(PredictorMixin):
             arrays['extra/' + name] = value
         meta = {'n_pixels': self.n_pixels_, 'n_actions': self.n_actions_,
                 'n_iter': self.n_iter_, 'best_iter': self.best_iter_,
-                'stopped': bool(self.stopped_), 'history': self.history_,
+                'stopped': bool(self.stopped_),
+                'stop_reason': getattr(self, 'stop_reason_', ''), 'history': self.history_,
                 'user': extra or {}}
         save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=self.get_params(),
                         extra=meta)
@@ -416,6 +455,7 @@ class SNet(PredictorMixin):
         model.n_iter_ = int(info.get('n_iter', 0))
         model.best_iter_ = int(info.get('best_iter', 0))
         model.stopped_ = bool(info.get('stopped', True))
+        model.stop_reason_ = str(info.get('stop_reason', ''))
         model.history_ = list(info.get('history', []))
         if not with_extras:
             return model

@@ -70,10 +70,18 @@ def fit_snet(train, val, n_sensors=9, n_motors=9, seed=0, max_iter=500):
     The fields start from the paper's random partition (``init='partition'``), not SNet's
     default correlation start: the experiments reproduce the paper, and their emergent-field
     findings (contiguous RFs) must not be seeded by the start.
+
+    The stopping rule is pinned to the patience rule alone (``tol=1e-4``, ``patience=10``,
+    ``plateau_tol=None``), not SNet's default, which adds the plateau rule: the paper stops
+    "when the training error becomes almost constant and the validation error starts to grow",
+    which a run of iterations without a validation gain reads most closely, every experiment
+    number in the README was measured with it, and the environment experiment reports its
+    iteration counts (Fig. 12).
     """
     model = SNet(n_sensors, n_motors, n_actions=int(train.n_actions),
                  retina_shape=tuple(int(v) for v in train.retina_shape), max_iter=int(max_iter),
-                 init='partition', random_state=int(seed))
+                 tol=1e-4, patience=10, plateau_tol=None, init='partition',
+                 random_state=int(seed))
     return model, fit_timed(model, train, val)
 
 

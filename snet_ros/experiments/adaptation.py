@@ -68,6 +68,8 @@ QUICK = {
 
 
 def _fit_snet(I0, I1, actions, validation=None, **params):
+    # the patience rule alone, as its reported runs were measured (see _common.fit_snet)
+    params.setdefault('plateau_tol', None)
     model = SNet(**params)
     with warnings.catch_warnings():
         warnings.simplefilter('ignore', ConvergenceWarning)

@@ -412,6 +412,8 @@ class LearnerNode(Node):
         params = {'n_sensors': self.param('n_sensors'), 'n_motors': self.param('n_motors'),
                   'n_actions': n_actions, 'retina_shape': [int(v) for v in shape],
                   'max_iter': self.param('max_iter'), 'patience': self.param('patience'),
+                  # patience is the node's only stopping parameter, so the patience rule alone
+                  'plateau_tol': None,
                   'random_state': self.param('seed'),
                   'time_budget_s': self.param('time_budget_s')}
         self._job = {'generation': generation, 'params': params, 'n_pixels': I0.shape[1],
