@@ -193,8 +193,8 @@ class SNet(PredictorMixin):
     # -- configuration ----------------------------------------------------------------------------
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
-                    'tol', 'plateau_window', 'plateau_tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
-                    'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
+                    'tol', 'plateau_window', 'plateau_tol', 'p_steps', 'm_steps', 's_steps',
+                    's_norm', 'm_norm', 'init', 'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
                     'time_budget_s')
 
     def get_params(self):
