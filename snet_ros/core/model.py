@@ -194,8 +194,8 @@ class SNet(PredictorMixin):
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
                     'tol', 'plateau_window', 'plateau_tol', 'p_steps', 'm_steps', 's_steps',
-                    's_norm', 'm_norm', 'init', 'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
-                    'time_budget_s')
+                    's_norm', 'm_norm', 'init', 'init_noise', 'solver', 'alternating_start',
+                    'warm_start', 'random_state', 'time_budget_s')
 
     def get_params(self):
         """The constructor's keyword arguments, JSON-friendly (a Generator seed becomes None)."""
