@@ -30,6 +30,12 @@ _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
 _MAXCOR = 30
 _MAXCOR_LARGE = 10
+# The plateau rule's tolerance is plateau_tol for an iteration as costly as one of the paper's
+# problem (8100 triplets, 15x15 pixels, 9 RFs, 40 joint steps) and grows in proportion to the
+# iteration's image work (triplets x pixels x RFs x steps) above it, up to this cap: a large
+# problem's iteration costs that much more time for its gain (see plateau_tol).
+_PLATEAU_REF_COST = 8100 * 225 * 9 * 40
+_PLATEAU_TOL_MAX = 5e-3
 # Alternating iterations before the joint ones after a random start (see alternating_start).
 _ALTERNATING_START = 10
 _VERSION = 1
@@ -52,17 +58,21 @@ class SNet(PredictorMixin):
     ``validation`` is given to ``fit``, else training) and ``b_k = min(m_1, ..., m_k)``: stop
     after iteration ``k`` when either
 
-    - ``b_{k-w} - b_k <= plateau_tol * b_k``, ``w = plateau_window`` (the plateau rule: the
-      last ``w`` iterations gained at most a relative ``plateau_tol``; the alternating start's
-      iterations are not counted in the window), or
+    - ``b_{k-w} - b_k <= t * b_k``, ``w = plateau_window`` (the plateau rule: the last ``w``
+      iterations gained at most a relative ``t``; the alternating start's iterations are not
+      counted in the window), with ``t = plateau_tol * max(1, c)``, at most 0.005 (or
+      ``plateau_tol`` if that is larger), and ``c`` the iteration's cost relative to the
+      paper's 15x15 problem, ``c = (n_triplets * Ns * n_sensors * s_steps) /
+      (8100 * 225 * 9 * 40)`` (the image products' work per iteration), or
     - ``m`` has not come below ``r (1 - tol)`` for ``patience`` iterations in a row, ``r`` the
       last ``m`` that did (the patience rule, the only one before; ``plateau_tol=None`` gives it
       back alone, as the paper experiments use it).
 
-    The window is counted in iterations, and an iteration does more work on a larger problem
-    (``s_steps`` grows to 100 from 20 000 parameters up), so the plateau rule's tolerance per
-    unit of work falls with the problem's size, where the patience rule's fixed per-iteration
-    ``tol`` made large fits run for many costly iterations of a 0.01% gain each.
+    The tolerance scales with the iteration's cost because the time a gain costs does: at
+    32x32 / 36 RFs / 16 MFs an iteration does ``c = 45`` times the paper problem's work, and
+    the patience rule's fixed per-iteration ``tol`` kept such fits running for many costly
+    iterations of a few hundredths of a percent each. At the paper's size and below, ``t`` is
+    ``plateau_tol`` itself.
 
     Parameters
     ----------
@@ -84,10 +94,12 @@ class SNet(PredictorMixin):
         Relative improvement that resets ``patience``.
     plateau_window : int, default=3
         Iterations over which the plateau rule measures the gain of the best monitored RMSE.
-    plateau_tol : float or None, default=2e-3
+    plateau_tol : float or None, default=1e-4
         Relative gain over ``plateau_window`` iterations at or below which the plateau rule
-        stops; None turns the rule off (the patience rule alone). ``bench/bench_stopping.py``
-        compares the two rules on 15x15 ExpXY and ExpRZ and on 32x32 / 36 RFs / 16 MFs.
+        stops, for an iteration of the paper problem's cost (scaled with the cost above it, see
+        above; the value used is ``plateau_tol_used_``); None turns the rule off (the patience
+        rule alone). ``bench/bench_stopping.py`` compares the two rules on 15x15 ExpXY and
+        ExpRZ and on 32x32 / 36 RFs / 16 MFs.
     p_steps, m_steps : int, default=30
         Accelerated projected gradient steps on the (convex, exactly conditioned) P and M blocks
         per iteration with ``solver='alternating'``; before the first iteration of any solver,
@@ -159,12 +171,14 @@ class SNet(PredictorMixin):
         True if the stopping rule (or the time budget) ended the run, False if ``max_iter`` did.
     stop_reason_ : str
         ``'plateau'``, ``'patience'``, ``'time_budget'`` or ``'max_iter'``.
+    plateau_tol_used_ : float or None
+        The plateau rule's tolerance ``t`` for this fit (None with ``plateau_tol=None``).
     history_ : list of dict
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
     """
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, plateau_window=3, plateau_tol=2e-3,
+                 max_iter=500, patience=10, tol=1e-4, plateau_window=3, plateau_tol=1e-4,
                  p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
                  alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):
@@ -236,7 +250,15 @@ class SNet(PredictorMixin):
             msg = f'{caller}: plateau_tol must be None or a number >= 0, got {self.plateau_tol!r}'
             raise ValueError(msg)
 
-    def _settings(self, n_actions, n_pixels):
+    def _plateau_tol(self, n_samples, n_pixels, s_steps):
+        """The plateau rule's tolerance ``t`` for this problem (see the class docstring)."""
+        if self.plateau_tol is None:
+            return None
+        cost = n_samples * n_pixels * self.n_sensors * s_steps / _PLATEAU_REF_COST
+        return min(float(self.plateau_tol) * max(1.0, cost), max(_PLATEAU_TOL_MAX,
+                                                                  float(self.plateau_tol)))
+
+    def _settings(self, n_actions, n_pixels, n_samples=8100):
         plain = self.solver == 'plain'
         default = _S_STEPS[self.solver]
         n_params = (self.n_sensors * n_pixels + n_actions * self.n_motors
@@ -248,7 +270,7 @@ class SNet(PredictorMixin):
         return _solver.SolverSettings(
             max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
             plateau_window=0 if self.plateau_tol is None else int(self.plateau_window),
-            plateau_tol=float(self.plateau_tol or 0.0),
+            plateau_tol=self._plateau_tol(n_samples, n_pixels, s_steps) or 0.0,
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
             s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
@@ -300,7 +322,7 @@ class SNet(PredictorMixin):
                                         n_actions=n_actions, suffix='_val')
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
-        settings = self._settings(n_actions, I0.shape[1])
+        settings = self._settings(n_actions, I0.shape[1], I0.shape[0])
         # float32 training images: half the memory, ~2x faster products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         if warm:
@@ -323,6 +345,7 @@ class SNet(PredictorMixin):
         self.n_pixels_, self.n_actions_ = I0.shape[1], n_actions
         self.n_iter_, self.best_iter_, self.stopped_ = n_iter, best_iter, stopped
         self.stop_reason_ = state.stop_reason
+        self.plateau_tol_used_ = settings.plateau_tol if settings.plateau_window else None
         self.history_ = state.history
         if not stopped:
             msg = (f'SNet.fit: stopped at max_iter={self.max_iter} before the validation RMSE '
