@@ -31,6 +31,9 @@ def _run(script, *args):
                                         'default (correlation start) vs fast']),
     ('bench_init.py', ['--quick'], ['correlation start lower in']),
     ('bench_online.py', ['--triplets', '60', '--buffer-size', '300'], ['p50', 'memory:']),
+    ('bench_stopping.py', ['--quick'], ['patience (old)', 'default (new)', 'new / old: time']),
+    ('bench_jobs.py', ['--quick'], ['speed-up --jobs 2 / --jobs 1',
+                                    'largest relative difference of the results: 0']),
 ])
 def test_quick_benchmark_runs_and_prints_its_table(script, args, expected):
     out = _run(script, *args)
