@@ -401,3 +401,81 @@ def test_split_is_contiguous_disjoint_seeded_and_purged_at_boundaries():
 def test_split_of_few_triplets_trains_on_all():
     s = split_blocks(5)
     assert s.train.tolist() == [0, 1, 2, 3, 4] and s.test.size == 0 and s.val.size == 0
+
+
+# -- several recordings, --jobs and --scheduler -------------------------------------------------
+
+def _numbers(report):
+    return {name: {k: res.get(k) for k in ('train_rmse', 'val_rmse', 'test_rmse', 'n_iter',
+                                           'parameter_counts')}
+            for name, res in report['models'].items()}
+
+
+def test_replay_of_two_recordings_on_two_workers_matches_each_alone(ardrone_bag, mcap_bag,
+                                                                    tmp_path, capsys):
+    fast = ['--sensors', '4', '9', '--max-iter', '5', '--quiet']
+    alone = {}
+    for name, path in (('ardrone', ardrone_bag), ('flight', mcap_bag)):
+        assert run([path, '--out', tmp_path / f'alone_{name}', *fast], capsys)[0] == 0
+        alone[name] = json.loads((tmp_path / f'alone_{name}' / 'report.json').read_text())
+    parent = tmp_path / 'fleet'
+    code, _, err = run([ardrone_bag, mcap_bag, '--out', parent, '--jobs', '2', *fast], capsys)
+    assert code == 0, err
+    assert sorted(p.name for p in parent.iterdir()) == ['replay_ardrone', 'replay_flight']
+    for name in alone:
+        folder = parent / f'replay_{name}'
+        report = json.loads((folder / 'report.json').read_text())
+        assert (folder / '.snet_replay_output').is_file() and (folder / 'model.npz').is_file()
+        assert report['out'] == str(folder)
+        assert _numbers(report) == _numbers(alone[name])
+        assert set(report['models']) == {'snet_4', 'snet_9', 'linear_nnet', 'tanh_nnet',
+                                         'identity', 'patch_mean'}
+
+
+def test_replay_refuses_two_recordings_that_would_share_an_output_folder(ardrone_bag, tmp_path,
+                                                                         capsys):
+    other = tmp_path / 'b'
+    other.mkdir()
+    (other / 'ardrone.bag').write_bytes(ardrone_bag.read_bytes())
+    code, _, err = run([ardrone_bag, other / 'ardrone.bag', '--out', tmp_path / 'o', *FAST],
+                       capsys)
+    assert code == 2 and 'is also that of' in err, err
+    assert not (tmp_path / 'o').exists()
+
+
+def test_replay_checks_every_output_folder_before_reading_any_recording(ardrone_bag, mcap_bag,
+                                                                        tmp_path, capsys):
+    parent = tmp_path / 'fleet'
+    (parent / 'replay_flight').mkdir(parents=True)
+    (parent / 'replay_flight' / 'notes.txt').write_text('mine')
+    code, _, err = run([ardrone_bag, mcap_bag, '--out', parent, *FAST], capsys)
+    assert code == 2 and 'did not write' in err and 'replay_flight' in err, err
+    assert sorted(p.name for p in parent.iterdir()) == ['replay_flight']   # nothing written
+    assert (parent / 'replay_flight' / 'notes.txt').read_text() == 'mine'
+
+
+def test_replay_with_a_bad_recording_among_several_writes_nothing(ardrone_bag, tmp_path,
+                                                                  capsys):
+    bad = tmp_path / 'garbage.bag'
+    bad.write_bytes(b'not a bag at all')
+    code, _, err = run([ardrone_bag, bad, '--out', tmp_path / 'fleet', '--jobs', '2', *FAST],
+                       capsys)
+    assert code == 2 and 'garbage.bag' in err, err
+    assert not (tmp_path / 'fleet').exists() or not any((tmp_path / 'fleet').iterdir())
+
+
+def test_replay_on_a_dask_local_cluster_matches_jobs_1(ardrone_bag, tmp_path, capsys):
+    distributed = pytest.importorskip('distributed')
+    assert run([ardrone_bag, '--out', tmp_path / 'local', *FAST], capsys)[0] == 0
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
+                                  dashboard_address=None, host='127.0.0.1') as cluster:
+        code, _, err = run([ardrone_bag, '--out', tmp_path / 'dask', '--scheduler',
+                            cluster.scheduler_address, *FAST], capsys)
+    assert code == 0, err
+    reports = [json.loads((tmp_path / k / 'report.json').read_text()) for k in ('local', 'dask')]
+    assert _numbers(reports[0]) == _numbers(reports[1])
+
+
+def test_replay_jobs_0_is_a_one_line_error(ardrone_bag, tmp_path, capsys):
+    code, _, err = run([ardrone_bag, '--out', tmp_path / 'o', '--jobs', '0', *FAST], capsys)
+    assert code == 2 and '--jobs: must be >= 1' in err, err
