@@ -96,3 +96,16 @@ def test_snet_experiment_refuses_jobs_0(capsys):
     with pytest.raises(SystemExit):
         experiment.main(['compare', '--quick', '--jobs', '0'])
     assert '--jobs: must be >= 1' in capsys.readouterr().err
+
+
+def test_report_experiments_on_worker_processes_match_jobs_1():
+    from snet_ros.experiments import report
+    plan = {'compare': {'runs': 2, 'n_per_action': 2, 'max_iter': 2, 'tanh_max_iter': 5,
+                        'env_size': 128},
+            'size': {'runs': 1, 'n_per_action': 2, 'max_iter': 2, 'env_size': 128},
+            'environment': {'runs': 1, 'n_per_action': 2, 'max_iter': 2, 'env_size': 128},
+            'drone': {'runs': 1, 'max_iter': 2}}
+    serial = _json(report.run_all(plan=plan, seed=1))
+    with TaskRunner(2) as runner:
+        parallel = _json(report.run_all(plan=plan, seed=1, runner=runner))
+    assert_same_numbers(serial, parallel)
