@@ -15,7 +15,7 @@ from snet_ros.core.model import SNet
 from snet_ros.sim import ENVIRONMENT_NAMES, get_environment
 
 __all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'to_list', 'mean_sd',
-           'package_version', 'environment_label', 'load_environment']
+           'package_version', 'environment_label', 'load_environment', 'task_environment']
 
 _LOG = logging.getLogger(__name__)
 
@@ -133,6 +133,17 @@ def load_environment(spec, size=1024, seed=0):
     if isinstance(spec, str) and spec in ENVIRONMENT_NAMES:
         return _builtin_environment(spec, int(size), int(seed))
     return get_environment(spec, size=size, random_state=seed)
+
+
+def task_environment(spec, env):
+    """What a worker task gets for the environment ``spec`` already loaded as ``env``.
+
+    A built-in name (each worker makes or reads it once and caches it); otherwise the image
+    itself, so that a Dask worker on another machine needs no copy of the user's file.
+    """
+    if isinstance(spec, str) and spec in ENVIRONMENT_NAMES:
+        return spec
+    return np.asarray(env)
 
 
 def environment_label(spec):

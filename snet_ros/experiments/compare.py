@@ -29,6 +29,7 @@ from ._common import (
     load_environment,
     mean_sd,
     package_version,
+    task_environment,
     to_list,
 )
 
@@ -278,7 +279,8 @@ def run_compare(protocol='xy', runs=FULL['runs'], seed=0, environment='texture',
     t_start = time.perf_counter()
     env = load_environment(environment, size=env_size, seed=seed)
     runner = runner if runner is not None else TaskRunner()
-    tasks = [(environment, env_size, seed, prot.name, r, int(n_per_action), max_iter,
+    spec = task_environment(environment, env)
+    tasks = [(spec, env_size, seed, prot.name, r, int(n_per_action), max_iter,
               tanh_max_iter, f'compare {prot.name} run {r + 1}/{runs} (seed {int(seed) + r}): ')
              for r in range(int(runs))]
     outputs = runner.map(_compare_run, tasks, say=progress)

@@ -25,6 +25,7 @@ from ._common import (
     load_environment,
     mean_sd,
     package_version,
+    task_environment,
     to_list,
 )
 
@@ -33,7 +34,8 @@ __all__ = ['DEFAULT_ENVIRONMENTS', 'run_environment']
 DEFAULT_ENVIRONMENTS = ('vstripes', 'dstripes', 'dots', 'texture')
 
 
-def _environment_fit(spec, env_size, seed, protocol, r, runs, n_per_action, max_iter, say):
+def _environment_fit(spec, label, env_size, seed, protocol, r, runs, n_per_action, max_iter,
+                     say):
     """One (environment, protocol, run) fit of :func:`run_environment` (a TaskRunner task)."""
     prot = get_protocol(protocol)
     env = load_environment(spec, size=env_size, seed=seed)
@@ -41,7 +43,7 @@ def _environment_fit(spec, env_size, seed, protocol, r, runs, n_per_action, max_
     train, val, test = make_splits(env, prot, int(n_per_action), random_state=seed_r)
     model, secs = fit_snet(train, val, seed=seed_r, max_iter=max_iter)
     err = float(model.rmse(test.I0, test.I1, test.actions))
-    say(f'environment {environment_label(spec)} {prot.name} run {r + 1}/{runs} (seed {seed_r}): '
+    say(f'environment {label} {prot.name} run {r + 1}/{runs} (seed {seed_r}): '
         f'SNet fitted in {secs:.1f} s, converged at iteration {model.best_iter_} of '
         f'{model.n_iter_}, test RMSE {err:.4f}')
     out = {'best_iter': int(model.best_iter_), 'n_iter': int(model.n_iter_), 'rmse': err,
@@ -72,13 +74,14 @@ def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
     runner = runner if runner is not None else TaskRunner()
     cells = []
     thumbs = {}
-    keys = []
+    keys, specs = [], {}
     for spec in environments:
         env = load_environment(spec, size=env_size, seed=seed)
         thumbs[environment_label(spec)] = to_list(env[:96, :96], 3)
+        specs[environment_label(spec)] = task_environment(spec, env)
         keys += [(spec, get_protocol(p).name, r) for p in protocols for r in range(int(runs))]
-    tasks = [(spec, env_size, seed, pname, r, int(runs), int(n_per_action), max_iter)
-             for spec, pname, r in keys]
+    tasks = [(specs[environment_label(spec)], environment_label(spec), env_size, seed, pname, r,
+              int(runs), int(n_per_action), max_iter) for spec, pname, r in keys]
     fits = runner.map(_environment_fit, tasks, say=progress)
     for spec in environments:
         label = environment_label(spec)

@@ -25,6 +25,7 @@ from ._common import (
     load_environment,
     mean_sd,
     package_version,
+    task_environment,
 )
 from .compare import snet_example
 
@@ -90,12 +91,13 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
     prot = get_protocol(protocol)
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t_start = time.perf_counter()
-    load_environment(environment, size=env_size, seed=seed)   # a bad path fails here, once
+    env = load_environment(environment, size=env_size, seed=seed)   # a bad path fails here
     per_size = {int(ns): {'rmse_runs': [], 'empty_runs': [], 'empty_ids_runs': [],
                           'n_iter_runs': [], 'fit_s_runs': []} for ns in sizes}
     runner = runner if runner is not None else TaskRunner()
     keys = [(r, ns) for r in range(int(runs)) for ns in per_size]
-    tasks = [(environment, env_size, seed, prot.name, r, ns, n_motors, int(n_per_action),
+    spec = task_environment(environment, env)
+    tasks = [(spec, env_size, seed, prot.name, r, ns, n_motors, int(n_per_action),
               max_iter, f'size {prot.name} run {r + 1}/{runs} (seed {int(seed) + r}): ')
              for r, ns in keys]
     for (r, ns), fit in zip(keys, runner.map(_size_fit, tasks, say=progress)):

@@ -9,6 +9,7 @@ import pytest
 
 from snet_ros.core.parallel import TaskRunner
 from snet_ros.experiments import compare, drone, environment, size
+from snet_ros.sim import photo_path
 from snet_ros.tools import experiment
 
 # Wall times and where the work ran differ between modes by design; nothing else may.
@@ -57,8 +58,9 @@ def test_compare_on_two_worker_processes_matches_jobs_1(serial_compare):
 
 def test_size_environment_and_drone_on_worker_processes_match_jobs_1():
     calls = [
+        # an image file: the workers get the image, not the path
         (size.run_size, dict(protocol='xy', sizes=(4, 9), runs=1, n_per_action=3, max_iter=2,
-                             env_size=256)),
+                             environment=str(photo_path('grass')))),
         (environment.run_environment, dict(environments=('vstripes',), protocols=('xy', 'rz'),
                                            runs=1, n_per_action=2, max_iter=2, env_size=128)),
         (drone.run_drone, dict(sizes=(4,), runs=2, max_iter=2)),
