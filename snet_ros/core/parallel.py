@@ -148,8 +148,8 @@ class TaskRunner:
         Returns
         -------
         list
-            The results in the order of ``tasks``. The first task to raise stops the others
-            and its exception is raised here.
+            The results in the order of ``tasks``. The first task to raise cancels the tasks
+            not yet started (those running finish) and its exception is raised here.
         """
         tasks = [tuple(args) for args in tasks]
         say = say if say is not None else self.say
