@@ -1,6 +1,6 @@
 # SPDX-FileCopyrightText: 2026 snet_ros contributors
 # SPDX-License-Identifier: Apache-2.0
-"""The SNet solver: projected block-coordinate descent on P, M and S (Algorithm 1).
+"""The SNet solvers: joint L-BFGS-B (the default), alternating blocks, and Algorithm 1.
 
 Model (paper eq. 3), for a triplet ``(x, y, a)`` with ``x = i0``, ``y = i1`` and action id ``a``::
 
