@@ -94,7 +94,7 @@ class SNet(PredictorMixin):
         Relative improvement that resets ``patience``.
     plateau_window : int, default=3
         Iterations over which the plateau rule measures the gain of the best monitored RMSE.
-    plateau_tol : float or None, default=1e-4
+    plateau_tol : float or None, default=5e-5
         Relative gain over ``plateau_window`` iterations at or below which the plateau rule
         stops, for an iteration of the paper problem's cost (scaled with the cost above it, see
         above; the value used is ``plateau_tol_used_``); None turns the rule off (the patience
@@ -178,7 +178,7 @@ class SNet(PredictorMixin):
     """
 
     def __init__(self, n_sensors=9, n_motors=9, *, n_actions=None, retina_shape=None,
-                 max_iter=500, patience=10, tol=1e-4, plateau_window=3, plateau_tol=1e-4,
+                 max_iter=500, patience=10, tol=1e-4, plateau_window=3, plateau_tol=5e-5,
                  p_steps=30, m_steps=30, s_steps=None,
                  s_norm=None, m_norm=None, init='correlation', init_noise=0.01, solver='fast',
                  alternating_start=None, warm_start=False, random_state=0, time_budget_s=None):

@@ -89,13 +89,13 @@ def test_paper_experiments_pin_the_patience_rule(splits):
 
 def test_plateau_tolerance_scales_with_the_iterations_cost_above_the_paper_problem():
     # the paper's problem: 8100 triplets, 15x15, 9 RFs, 40 joint steps per iteration
-    assert SNet(9, 9)._settings(81, 225, 8100).plateau_tol == pytest.approx(1e-4)
+    assert SNet(9, 9)._settings(81, 225, 8100).plateau_tol == pytest.approx(5e-5)
     # smaller problems keep plateau_tol itself
-    assert SNet(4, 4)._settings(81, 81, 972).plateau_tol == pytest.approx(1e-4)
+    assert SNet(4, 4)._settings(81, 81, 972).plateau_tol == pytest.approx(5e-5)
     # 32x32 / 36 RFs: 1024 * 36 * 100 steps against 225 * 9 * 40 -> 45.5 times the work
     big = SNet(36, 16)._settings(81, 1024, 8100)
     assert big.s_steps == 100
-    assert big.plateau_tol == pytest.approx(1e-4 * 1024 * 36 * 100 / (225 * 9 * 40))
+    assert big.plateau_tol == pytest.approx(5e-5 * 1024 * 36 * 100 / (225 * 9 * 40))
     # capped at 0.5% per window (64x64 / 100 RFs would be 505 times)
     assert SNet(100, 25)._settings(81, 4096, 8100).plateau_tol == pytest.approx(5e-3)
     assert SNet(9, 9, plateau_tol=None)._settings(81, 225).plateau_window == 0
