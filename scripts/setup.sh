@@ -128,12 +128,12 @@ log "installing pip and setuptools (${CONSTRAINTS##*/})"
 pip_install --upgrade pip setuptools
 log "installing ROS 2 Jazzy wheels, colcon and pytest"
 pip_install "${ROS_PACKAGES[@]}"
-log "installing snet_ros (editable)"
+log "installing snet_ros (editable, with its cluster extra: the Dask tests run against it)"
 # The build's own setuptools is pinned too (pip >= 25.3 reads --build-constraint).
 if [ "${#PIN_ARGS[@]}" -gt 0 ]; then
-    pip_install --build-constraint "$CONSTRAINTS" -e .
+    pip_install --build-constraint "$CONSTRAINTS" -e '.[cluster]'
 else
-    pip_install -e .
+    pip_install -e '.[cluster]'
 fi
 
 if [ "${#PIN_ARGS[@]}" -gt 0 ]; then

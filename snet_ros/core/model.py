@@ -34,6 +34,12 @@ _LARGE_PROBLEM = 20_000
 _S_STEPS_LARGE = 100
 _MAXCOR = 30
 _MAXCOR_LARGE = 10
+# The plateau rule's tolerance is plateau_tol for an iteration as costly as one of the paper's
+# problem (8100 triplets, 15x15 pixels, 9 RFs, 40 joint steps) and grows in proportion to the
+# iteration's image work (triplets x pixels x RFs x steps) above it, up to this cap: a large
+# problem's iteration costs that much more time for its gain (see plateau_tol).
+_PLATEAU_REF_COST = 8100 * 225 * 9 * 40
+_PLATEAU_TOL_MAX = 5e-3
 # Alternating iterations before the joint ones after a random start (see alternating_start).
 _ALTERNATING_START = 10
 _VERSION = 1
@@ -66,9 +72,34 @@ class SNet(PredictorMixin):
     """Sensorimotor Network: co-developed receptive fields, movement fields and predictors.
 
     Predicts the image after a move as ``i1' = S^T (sum_j M[q, j] P_j) S i0`` (paper eq. 2-3) and
-    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0`` with the
-    paper's Algorithm 1: sequential projected gradient on P, M and S, the Frobenius norms of S
-    and M held fixed. See :mod:`snet_ros.core._solver` for the step rules.
+    is fitted by minimising ``1/2 sum_n ||i1'_n - i1_n||^2`` over ``S, M, P >= 0``, the Frobenius
+    norms of S and M held fixed with P compensating (``s_norm``, ``m_norm``). The default solver
+    (``solver='fast'``) is not the paper's Algorithm 1 but one bound-constrained L-BFGS-B over S,
+    M and P together per iteration; ``solver='plain'`` is Algorithm 1 (sequential projected
+    gradient on P, M and S) and ``'alternating'`` its blocks solved further. An iteration of one
+    solver is therefore not an iteration of another, nor of the paper's. See
+    :mod:`snet_ros.core._solver` for the step rules and ``docs/DEVIATIONS.md`` for what differs
+    from the paper.
+
+    Stopping rule, with ``m_k`` the monitored RMSE after iteration ``k`` (validation RMSE when
+    ``validation`` is given to ``fit``, else training) and ``b_k = min(m_1, ..., m_k)``: stop
+    after iteration ``k`` when either
+
+    - ``b_{k-w} - b_k <= t * b_k``, ``w = plateau_window`` (the plateau rule: the last ``w``
+      iterations gained at most a relative ``t``; the alternating start's iterations are not
+      counted in the window), with ``t = plateau_tol * max(1, c)``, at most 0.005 (or
+      ``plateau_tol`` if that is larger), and ``c`` the iteration's cost relative to the
+      paper's 15x15 problem, ``c = (n_triplets * Ns * n_sensors * s_steps) /
+      (8100 * 225 * 9 * 40)`` (the image products' work per iteration), or
+    - ``m`` has not come below ``r (1 - tol)`` for ``patience`` iterations in a row, ``r`` the
+      last ``m`` that did (the patience rule, the only one before; ``plateau_tol=None`` gives it
+      back alone, as the paper experiments use it).
+
+    The tolerance scales with the iteration's cost because the time a gain costs does: at
+    32x32 / 36 RFs / 16 MFs an iteration does ``c = 45`` times the paper problem's work, and
+    the patience rule's fixed per-iteration ``tol`` kept such fits running for many costly
+    iterations of a few hundredths of a percent each. At the paper's size and below, ``t`` is
+    ``plateau_tol`` itself.
 
     Parameters
     ----------
@@ -84,11 +115,18 @@ class SNet(PredictorMixin):
     max_iter : int, default=500
         Maximum number of outer iterations (one P, M and S block each).
     patience : int, default=10
-        Stop once the monitored RMSE has not improved by a relative ``tol`` for this many
-        iterations. The monitored RMSE is the validation RMSE when ``validation`` is given to
-        ``fit``, else the training RMSE. The best iteration's parameters are kept.
+        The patience rule (see above): stop once the monitored RMSE has not improved by a
+        relative ``tol`` for this many iterations. The best iteration's parameters are kept.
     tol : float, default=1e-4
         Relative improvement that resets ``patience``.
+    plateau_window : int, default=3
+        Iterations over which the plateau rule measures the gain of the best monitored RMSE.
+    plateau_tol : float or None, default=5e-5
+        Relative gain over ``plateau_window`` iterations at or below which the plateau rule
+        stops, for an iteration of the paper problem's cost (scaled with the cost above it, see
+        above; the value used is ``plateau_tol_used_``); None turns the rule off (the patience
+        rule alone). ``bench/bench_stopping.py`` compares the two rules on 15x15 ExpXY and
+        ExpRZ and on 32x32 / 36 RFs / 16 MFs.
     p_steps, m_steps : int, default=30
         Accelerated projected gradient steps on the (convex, exactly conditioned) P and M blocks
         per iteration with ``solver='alternating'``; before the first iteration of any solver,
@@ -155,6 +193,10 @@ class SNet(PredictorMixin):
         Iteration whose parameters were kept.
     stopped_ : bool
         True if the stopping rule (or the time budget) ended the run, False if ``max_iter`` did.
+    stop_reason_ : str
+        ``'plateau'``, ``'patience'``, ``'time_budget'`` or ``'max_iter'``.
+    plateau_tol_used_ : float or None
+        The plateau rule's tolerance ``t`` for this fit (None with ``plateau_tol=None``).
     history_ : list of dict
         Per iteration: ``iter``, ``train_rmse``, ``val_rmse`` (with validation), ``time_s``.
     S_init_ : ndarray of shape (n_sensors, Ns)
@@ -166,7 +208,8 @@ class SNet(PredictorMixin):
 
     def __init__(self, n_sensors: int = 9, n_motors: int = 9, *, n_actions: int | None = None,
                  retina_shape: tuple[int, int] | None = None, max_iter: int = 500,
-                 patience: int = 10, tol: float = 1e-4, p_steps: int = 30, m_steps: int = 30,
+                 patience: int = 10, tol: float = 1e-4, plateau_window: int = 3,
+                 plateau_tol: float | None = 5e-5, p_steps: int = 30, m_steps: int = 30,
                  s_steps: int | None = None, s_norm: float | None = None,
                  m_norm: float | None = None, init: str = 'correlation',
                  init_noise: float = 0.01, solver: str = 'fast',
@@ -180,6 +223,8 @@ class SNet(PredictorMixin):
         self.max_iter = max_iter
         self.patience = patience
         self.tol = tol
+        self.plateau_window = plateau_window
+        self.plateau_tol = plateau_tol
         self.p_steps = p_steps
         self.m_steps = m_steps
         self.s_steps = s_steps
@@ -196,16 +241,16 @@ class SNet(PredictorMixin):
     # -- configuration ----------------------------------------------------------------------------
 
     _PARAM_NAMES = ('n_sensors', 'n_motors', 'n_actions', 'retina_shape', 'max_iter', 'patience',
-                    'tol', 'p_steps', 'm_steps', 's_steps', 's_norm', 'm_norm', 'init',
-                    'init_noise', 'solver', 'alternating_start', 'warm_start', 'random_state',
-                    'time_budget_s')
+                    'tol', 'plateau_window', 'plateau_tol', 'p_steps', 'm_steps', 's_steps',
+                    's_norm', 'm_norm', 'init', 'init_noise', 'solver', 'alternating_start',
+                    'warm_start', 'random_state', 'time_budget_s')
 
     def get_params(self) -> dict[str, Any]:
         """Return the constructor's keyword arguments as JSON (a Generator seed becomes None)."""
         return json_params(self, self._PARAM_NAMES)
 
     def _check_params(self, caller):
-        for name in ('n_sensors', 'n_motors', 'max_iter', 'patience'):
+        for name in ('n_sensors', 'n_motors', 'max_iter', 'patience', 'plateau_window'):
             value = getattr(self, name)
             if not isinstance(value, (int, np.integer)) or value < 1:
                 msg = f'{caller}: {name} must be a positive integer, got {value!r}'
@@ -234,8 +279,20 @@ class SNet(PredictorMixin):
         if not self.tol >= 0:
             msg = f'{caller}: tol must be >= 0, got {self.tol!r}'
             raise ValueError(msg)
+        if self.plateau_tol is not None and not (
+                isinstance(self.plateau_tol, (int, float, np.floating)) and self.plateau_tol >= 0):
+            msg = f'{caller}: plateau_tol must be None or a number >= 0, got {self.plateau_tol!r}'
+            raise ValueError(msg)
 
-    def _settings(self, n_actions, n_pixels):
+    def _plateau_tol(self, n_samples, n_pixels, s_steps):
+        """Return the plateau rule's tolerance ``t`` for this problem (see the class docstring)."""
+        if self.plateau_tol is None:
+            return None
+        cost = n_samples * n_pixels * self.n_sensors * s_steps / _PLATEAU_REF_COST
+        return min(float(self.plateau_tol) * max(1.0, cost), max(_PLATEAU_TOL_MAX,
+                                                                  float(self.plateau_tol)))
+
+    def _settings(self, n_actions, n_pixels, n_samples=8100):
         plain = self.solver == 'plain'
         default = _S_STEPS[self.solver]
         n_params = (self.n_sensors * n_pixels + n_actions * self.n_motors
@@ -246,6 +303,8 @@ class SNet(PredictorMixin):
         s_steps = 1 if plain else int(self.s_steps or default)
         return _solver.SolverSettings(
             max_iter=int(self.max_iter), patience=int(self.patience), tol=float(self.tol),
+            plateau_window=0 if self.plateau_tol is None else int(self.plateau_window),
+            plateau_tol=self._plateau_tol(n_samples, n_pixels, s_steps) or 0.0,
             p_steps=1 if plain else int(self.p_steps), m_steps=1 if plain else int(self.m_steps),
             s_steps=s_steps, s_norm=float(self.s_norm or math.sqrt(self.n_sensors)),
             m_norm=float(self.m_norm or math.sqrt(n_actions)), plain=plain,
@@ -312,7 +371,7 @@ class SNet(PredictorMixin):
             V0, V1, va = V0[order], V1[order], va[order]
             val_data = _solver.prepare_data(V0, V1, va, n_actions)
         rng = check_random_state(self.random_state)
-        settings = self._settings(n_actions, I0.shape[1])
+        settings = self._settings(n_actions, I0.shape[1], I0.shape[0])
         # float32 training images: half the memory and bandwidth of the products (see _solver)
         data = _solver.prepare_data(I0, I1, actions, n_actions, dtype=np.float32)
         if warm:
@@ -336,6 +395,8 @@ class SNet(PredictorMixin):
         self.S_, self.M_, self.P_ = S, M, P
         self.n_pixels_, self.n_actions_ = I0.shape[1], n_actions
         self.n_iter_, self.best_iter_, self.stopped_ = n_iter, best_iter, stopped
+        self.stop_reason_ = state.stop_reason
+        self.plateau_tol_used_ = settings.plateau_tol if settings.plateau_window else None
         self.history_ = state.history
         if not stopped:
             msg = (f'SNet.fit: stopped at max_iter={self.max_iter} before the validation RMSE '
@@ -427,7 +488,8 @@ class SNet(PredictorMixin):
             arrays['extra/' + name] = value
         meta = {'n_pixels': self.n_pixels_, 'n_actions': self.n_actions_,
                 'n_iter': self.n_iter_, 'best_iter': self.best_iter_,
-                'stopped': bool(self.stopped_), 'history': self.history_,
+                'stopped': bool(self.stopped_),
+                'stop_reason': getattr(self, 'stop_reason_', ''), 'history': self.history_,
                 'user': extra or {}}
         save_npz_atomic(path, arrays, kind=_KIND, version=_VERSION, config=self.get_params(),
                         extra=meta)
@@ -474,6 +536,7 @@ class SNet(PredictorMixin):
         model.n_iter_ = int(info.get('n_iter', 0))
         model.best_iter_ = int(info.get('best_iter', 0))
         model.stopped_ = bool(info.get('stopped', True))
+        model.stop_reason_ = str(info.get('stop_reason', ''))
         model.history_ = check_history(path, info.get('history', []))
         user = info.get('user', {})
         if not isinstance(user, dict):

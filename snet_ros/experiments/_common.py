@@ -15,7 +15,7 @@ from snet_ros.core.model import SNet
 from snet_ros.sim import ENVIRONMENT_NAMES, get_environment
 
 __all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'to_list', 'mean_sd',
-           'package_version', 'environment_label', 'load_environment']
+           'package_version', 'environment_label', 'load_environment', 'task_environment']
 
 _LOG = logging.getLogger(__name__)
 
@@ -70,10 +70,18 @@ def fit_snet(train, val, n_sensors=9, n_motors=9, seed=0, max_iter=500):
     The fields start from the paper's random partition (``init='partition'``), not SNet's
     default correlation start: the experiments reproduce the paper, and their emergent-field
     findings (contiguous RFs) must not be seeded by the start.
+
+    The stopping rule is pinned to the patience rule alone (``tol=1e-4``, ``patience=10``,
+    ``plateau_tol=None``), not SNet's default, which adds the plateau rule: the paper stops
+    "when the training error becomes almost constant and the validation error starts to grow",
+    which a run of iterations without a validation gain reads most closely, every experiment
+    number in the README was measured with it, and the environment experiment reports its
+    iteration counts (Fig. 12).
     """
     model = SNet(n_sensors, n_motors, n_actions=int(train.n_actions),
                  retina_shape=tuple(int(v) for v in train.retina_shape), max_iter=int(max_iter),
-                 init='partition', random_state=int(seed))
+                 tol=1e-4, patience=10, plateau_tol=None, init='partition',
+                 random_state=int(seed))
     return model, fit_timed(model, train, val)
 
 
@@ -125,6 +133,17 @@ def load_environment(spec, size=1024, seed=0):
     if isinstance(spec, str) and spec in ENVIRONMENT_NAMES:
         return _builtin_environment(spec, int(size), int(seed))
     return get_environment(spec, size=size, random_state=seed)
+
+
+def task_environment(spec, env):
+    """Return what a worker task gets for the environment ``spec`` already loaded as ``env``.
+
+    A built-in name (each worker makes or reads it once and caches it); otherwise the image
+    itself, so that a Dask worker on another machine needs no copy of the user's file.
+    """
+    if isinstance(spec, str) and spec in ENVIRONMENT_NAMES:
+        return spec
+    return np.asarray(env)
 
 
 def environment_label(spec):

@@ -155,6 +155,8 @@ class BatchTrainer:
         params = {'n_sensors': host.param('n_sensors'), 'n_motors': host.param('n_motors'),
                   'n_actions': n_actions, 'retina_shape': [int(v) for v in shape],
                   'max_iter': host.param('max_iter'), 'patience': host.param('patience'),
+                  # patience is the node's only stopping parameter: the patience rule alone
+                  'plateau_tol': None,
                   'random_state': host.param('seed'),
                   'time_budget_s': host.param('time_budget_s')}
         self._job = {'generation': generation, 'params': params, 'n_pixels': I0.shape[1],
