@@ -27,8 +27,8 @@ with ``y`` replaced by ``t`` and ``P^a`` by ``D^a`` (see :mod:`._solver`)::
 
 import numpy as np
 
-__all__ = ['augment_motion', 'motion_features', 'one_hot_t', 'unpack', 'loss_and_grads',
-           'predict', 'action_matrices']
+__all__ = ['augment_motion', 'motion_design', 'motion_features', 'one_hot_t', 'unpack',
+           'loss_and_grads', 'predict', 'action_matrices']
 
 
 def augment_motion(action_motion):
@@ -137,3 +137,28 @@ def loss_and_grads(S, W, P, Q, F, X, T, actions, alpha=0.0, onehot_t=None):
     gM = flat @ P.reshape(P.shape[0], -1).T
     gW = F.T @ gM
     return loss, gS, gW, gP, gQ
+
+
+def motion_design(action_motion, n_actions, speed, n_centres, width, caller):
+    """Check the moves behind the action ids and return ``(F, action_motion, scale)``.
+
+    ``F`` (n_actions, n_features) are the smooth features of each id's move
+    (:func:`motion_features`, after :func:`augment_motion` when ``speed``), ``scale`` the per-axis
+    standard deviation they were scaled by (1 where an axis does not vary). Shared by
+    :class:`~snet_ros.core.residual.ResidualSNet` and :class:`~snet_ros.core.local.LocalResidual`,
+    so both read the same moves the same way.
+    """
+    action_motion = np.asarray(action_motion, dtype=np.float64)
+    if action_motion.ndim != 2 or action_motion.shape[0] < n_actions:
+        msg = (f'{caller} (action_motion): expected shape ({n_actions}, k), got '
+               f'{action_motion.shape}')
+        raise ValueError(msg)
+    if not np.all(np.isfinite(action_motion)):
+        msg = f'{caller} (action_motion): has NaN or infinite values'
+        raise ValueError(msg)
+    action_motion = action_motion[:n_actions]
+    if speed and action_motion.shape[1] >= 2:
+        action_motion = augment_motion(action_motion)
+    scale = action_motion.std(axis=0)
+    scale = np.where(scale > 0, scale, 1.0)
+    return motion_features(action_motion, scale, n_centres, width), action_motion, scale

@@ -180,21 +180,8 @@ class ResidualSNet(PredictorMixin):
             msg = (f"{caller}: movement='motion' needs action_motion (n_actions, k), the move "
                    'behind each action id (e.g. MotionQuantiser.action_motions())')
             raise ValueError(msg)
-        action_motion = np.asarray(action_motion, dtype=np.float64)
-        if action_motion.ndim != 2 or action_motion.shape[0] < self.n_actions_:
-            msg = (f'{caller} (action_motion): expected shape ({self.n_actions_}, k), got '
-                   f'{action_motion.shape}')
-            raise ValueError(msg)
-        if not np.all(np.isfinite(action_motion)):
-            msg = f'{caller} (action_motion): has NaN or infinite values'
-            raise ValueError(msg)
-        action_motion = action_motion[:self.n_actions_]
-        if self.speed and action_motion.shape[1] >= 2:
-            action_motion = _residual.augment_motion(action_motion)
-        scale = action_motion.std(axis=0)
-        scale = np.where(scale > 0, scale, 1.0)
-        F = _residual.motion_features(action_motion, scale, self.n_centres, self.width)
-        return F, action_motion, scale
+        return _residual.motion_design(action_motion, self.n_actions_, self.speed,
+                                       self.n_centres, self.width, caller)
 
     def fit(self, I0, I1, actions, validation=None, action_motion=None, callback=None):
         """Fit S, W, P and Q to the triplets ``(I0, I1, actions)``.

@@ -5,6 +5,7 @@
 import argparse
 import os
 from pathlib import Path
+import shutil
 import sys
 import tempfile
 from typing import Optional, Sequence
@@ -129,3 +130,25 @@ def output_problem(path, kind='file'):
     os.close(fd)
     os.unlink(probe)
     return None
+
+
+def replace_folder(tmp, out):
+    """Move the finished folder ``tmp`` to ``out``, replacing an earlier ``out`` whole.
+
+    The old folder is renamed aside first and removed only after ``tmp`` took its place, so
+    a failure in between puts it back: ``out`` is always either the old or the new output.
+    The caller has checked that ``out`` is one its tool wrote (its marker file).
+    """
+    tmp, out = Path(tmp), Path(out)
+    if not out.exists():
+        os.rename(tmp, out)
+        return
+    old = Path(tempfile.mkdtemp(prefix=f'.{out.name}.old-', dir=out.parent))
+    os.rename(out, old / out.name)
+    try:
+        os.rename(tmp, out)
+    except OSError:
+        os.rename(old / out.name, out)
+        raise
+    finally:
+        shutil.rmtree(old, ignore_errors=True)

@@ -22,7 +22,7 @@ import tempfile
 
 import numpy as np
 
-from ._cli import ArgumentParser
+from ._cli import ArgumentParser, replace_folder
 
 __all__ = ['main', 'inspect_model', 'pick_actions', 'OUTPUT_MARKER']
 
@@ -104,22 +104,6 @@ def _check_out(out, model_path):
         raise ValueError(msg)
 
 
-def _publish(tmp, out):
-    """Move the finished folder ``tmp`` to ``out``, replacing an earlier output whole."""
-    if not out.exists():
-        os.rename(tmp, out)
-        return
-    old = Path(tempfile.mkdtemp(prefix=f'.{out.name}.old-', dir=out.parent))
-    os.rename(out, old / out.name)
-    try:
-        os.rename(tmp, out)
-    except OSError:
-        os.rename(old / out.name, out)
-        raise
-    finally:
-        shutil.rmtree(old, ignore_errors=True)
-
-
 def inspect_model(path, out_dir, actions=None, threshold=0.25, quantiser=None):
     """Draw the maps of the model at ``path`` into ``out_dir``; return the written paths.
 
@@ -161,7 +145,7 @@ def inspect_model(path, out_dir, actions=None, threshold=0.25, quantiser=None):
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
             msg = f'{path}: cannot draw its maps: {" ".join(str(err).split())}'
             raise ModelFileError(msg) from err
-        _publish(tmp, out)
+        replace_folder(tmp, out)
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)

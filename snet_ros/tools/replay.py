@@ -71,7 +71,7 @@ import time
 
 import numpy as np
 
-from ._cli import ArgumentParser, ProgressLog, command_line_args, output_problem
+from ._cli import ArgumentParser, ProgressLog, command_line_args, output_problem, replace_folder
 
 __all__ = ['ReplayError', 'build_parser', 'load_replay_model', 'main', 'replay']
 
@@ -624,18 +624,7 @@ def _publish(tmp, out):
         # Checked before the run too; repeated in case the folder changed during the fit.
         raise ReplayError(f'{out}: --out is a non-empty folder that replay did not write '
                           f'(no {OUTPUT_MARKER}); nothing was replaced')
-    if not out.exists():
-        os.rename(tmp, out)
-        return
-    old = Path(tempfile.mkdtemp(prefix=f'.{out.name}.old-', dir=out.parent))
-    os.rename(out, old / out.name)
-    try:
-        os.rename(tmp, out)
-    except OSError:
-        os.rename(old / out.name, out)
-        raise
-    finally:
-        shutil.rmtree(old, ignore_errors=True)
+    replace_folder(tmp, out)
 
 
 def _check_out_writable(out):

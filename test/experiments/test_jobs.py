@@ -95,9 +95,9 @@ def test_snet_experiment_jobs_2_prints_the_tables_of_jobs_1(tmp_path, capsys):
 
 
 def test_snet_experiment_refuses_jobs_0(capsys):
-    with pytest.raises(SystemExit):
-        experiment.main(['compare', '--quick', '--jobs', '0'])
-    assert '--jobs: must be >= 1' in capsys.readouterr().err
+    assert experiment.main(['compare', '--quick', '--jobs', '0']) == 2
+    err = capsys.readouterr().err
+    assert '--jobs: must be >= 1' in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_report_experiments_on_worker_processes_match_jobs_1():

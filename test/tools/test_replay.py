@@ -264,7 +264,9 @@ def test_replay_of_a_ros2_sqlite3_bag_gives_the_triplets_of_the_same_mcap_bag(mc
         code, stdout, err = run([path, '--out', tmp_path / name, '--json', *FAST], capsys)
         assert code == 0, err
         reports[name] = json.loads(stdout)
-    assert reports['db3']['n_triplets'] == reports['mcap']['n_triplets'] == 40
+    # overlapping pairs by default; the non-overlapping ones are the chain of dt steps
+    assert reports['db3']['n_triplets'] == reports['mcap']['n_triplets'] > 40
+    assert reports['db3']['n_non_overlapping'] == reports['mcap']['n_non_overlapping'] == 40
     assert reports['db3']['recording']['kind'] == 'rosbag'
     assert reports['db3']['recording']['motion_type'] == 'nav_msgs/msg/Odometry'
     mcap, sqlite = (_npz_arrays(tmp_path / name / 'triplets.npz') for name in ('mcap', 'db3'))
@@ -294,7 +296,7 @@ def test_replay_of_a_csv_log_with_image_files(env, tmp_path, capsys):
     report = json.loads(stdout)
     assert report['recording']['kind'] == 'csv'
     assert report['recording']['n_images'] == 81
-    assert report['n_triplets'] == 40                 # 20 s at dt 0.5 s
+    assert report['n_non_overlapping'] == 40          # 20 s at dt 0.5 s
     assert 1 < report['n_actions'] <= 4 ** 4
     model, quantiser, _ = load_replay_model(out / 'model.npz')
     assert model.n_pixels_ == 225 and model.n_actions_ == quantiser.n_actions_
@@ -506,8 +508,8 @@ def test_replay_of_two_recordings_on_two_workers_matches_each_alone(ardrone_bag,
         assert (folder / '.snet_replay_output').is_file() and (folder / 'model.npz').is_file()
         assert report['out'] == str(folder)
         assert _numbers(report) == _numbers(alone[name])
-        assert set(report['models']) == {'snet_4', 'snet_9', 'linear_nnet', 'tanh_nnet',
-                                         'identity', 'patch_mean'}
+        assert set(report['models']) == {'snet_4', 'snet_9', 'residual_4', 'residual_9', 'local',
+                                         'linear_nnet', 'tanh_nnet', 'identity', 'patch_mean'}
 
 
 def test_replay_refuses_two_recordings_that_would_share_an_output_folder(ardrone_bag, tmp_path,
