@@ -127,13 +127,16 @@ def test_kill_9_while_the_collector_writes_its_quantiser(node_procs, listener, j
     node_procs.stop('collector', sig=signal.SIGKILL)
 
     assert q_path.read_bytes() == before
-    assert _temps(tmp_path, 'quantiser.npz')  # what the kill left behind
+    stale = _temps(tmp_path, 'quantiser.npz')  # what the kill left behind
+    assert stale
     pause.unlink()
 
     # The restarted collector loads the previous quantiser, which clears the stale temp file.
     node_procs.start('collector2', 'collector_node', params, env={WRITE_PAUSE_ENV: str(pause)})
     listener.wait_for(lambda: json_status(listener.got('snet/collector_status')).get(
         'n_triplets', 0) > 0, 60, 'triplets from the restarted collector', node_procs)
+    # Checked while it runs: it saves its grown table too, and a stop during such a save may
+    # leave a temp of its own (the next start clears it, as here).
+    assert not any(path.exists() for path in stale), stale
     node_procs.stop('collector2')
-    assert not _temps(tmp_path, 'quantiser.npz')
     assert MotionQuantiser.load(q_path).n_actions_ >= previous.n_actions_
