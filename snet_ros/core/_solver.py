@@ -417,8 +417,8 @@ def _lipschitz_K(M, A):
 def _hessians_M(P, G, A):
     """Per-action M-block Hessians ``H_a[j,k] = tr(G P_j A_a P_k^T)``, shape (Nm, nm, nm).
 
-    One (nm ns, ns) x (ns, ns) product per action instead of an (Nm, nm, ns, ns) intermediate
-    (160 MB at ns = 100, nm = 25).
+    One (nm ns, ns) x (ns, ns) product per action instead of an (Nm, nm, ns, ns) intermediate,
+    whose ``Nm nm ns^2`` floats grow with the square of the field count.
     """
     nm, ns = P.shape[0], P.shape[1]
     GP = (G @ P).reshape(nm * ns, ns)

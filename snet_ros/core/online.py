@@ -31,11 +31,12 @@ Memory bound (float64)::
     buffer: 2 N_b Ns + 2 N_b          statistics: 2 Nm ns^2 + Nm
     parameters: ns Ns + Nm nm + nm ns^2
 
-For 15x15, 9 RFs, 9 MFs, 81 actions and ``N_b = 3000`` (the default; with the default
-``lambda = 0.9995`` the oldest triplet kept has weight 0.22): 10.8 MB of buffer and 0.1 MB of
-statistics; nothing grows with the number of triplets seen (``history_`` keeps the last 1000
-records). The pixel-space alternative (``x x^T`` per action, 81 x 225^2) would be 33 MB per matrix
-at 15x15 but 10.9 GB at 64x64, so the buffer is what scales.
+Sizes are in float64 words (``N_b = 3000`` by default; with the default ``lambda = 0.9995``
+the oldest triplet kept has weight ``lambda^N_b``, about 0.22). The buffer dominates, and nothing grows
+with the number of triplets seen (``history_`` keeps the last 1000 records). The pixel-space
+alternative (``x x^T`` per action, ``Nm Ns^2`` words) grows with the square of the pixel count,
+so code-space statistics and a bounded buffer are what scales; ``memory_bytes`` reports the
+real figure and ``bench/bench_online.py`` measures it.
 
 New actions
 -----------
@@ -537,7 +538,7 @@ class OnlineSNet(PredictorMixin):
     def refine(self, n_rounds: int = 1) -> Self:
         """Spend idle time on the buffer: ``n_rounds`` joint L-BFGS-B rounds, no new data.
 
-        Between triplets (500 ms apart at 2 Hz, far longer than a :meth:`partial_fit` call;
+        Between triplets (one every ``1 / rate`` s, far longer than a :meth:`partial_fit` call;
         ``bench/bench_online.py`` times it) the learner can keep descending the forgotten loss of
         the triplets it already holds: each round is ``s_steps`` iterations of the batch solver's
         joint step on S, M and P over the weighted buffer. With ``forgetting=1`` and a buffer

@@ -3,7 +3,7 @@
 """The residual SNet: SNet's fields and predictors learning the change ``i1 - i0``.
 
 On drone flights the paper's SNet, ``i1' = S^T P^a S i0``, loses to "nothing moves": a rank-ns
-reconstruction cannot say "almost nothing changed", which is what most 0.5 s steps of a slow
+reconstruction cannot say "almost nothing changed", which is what most ``dt`` steps of a slow
 flight show, and with ~500 triplets over ~100 action ids (a median of 2 per id) its per-id
 movement fields cannot be learnt. :class:`ResidualSNet` keeps SNet's structure (nonnegative
 receptive fields ``S``, movement fields ``M``, canonical predictors ``P_j``) but predicts
