@@ -33,10 +33,10 @@ Memory bound (float64)::
 
 Sizes are in float64 words (``N_b = 3000`` by default; with the default ``lambda = 0.9995``
 the oldest triplet kept has weight ``lambda^N_b``, about 0.22). The buffer dominates, and
-nothing grows with the number of triplets seen (``history_`` keeps the last 1000 records). The pixel-space
-alternative (``x x^T`` per action, ``Nm Ns^2`` words) grows with the square of the pixel count,
-so code-space statistics and a bounded buffer are what scales; ``memory_bytes`` reports the
-real figure and ``bench/bench_online.py`` measures it.
+nothing grows with the number of triplets seen (``history_`` keeps the last 1000 records).
+The pixel-space alternative (``x x^T`` per action, ``Nm Ns^2`` words) grows with the square
+of the pixel count, so code-space statistics and a bounded buffer are what scales;
+``memory_bytes`` reports the real figure and ``bench/bench_online.py`` measures it.
 
 New actions
 -----------
