@@ -20,7 +20,6 @@ per-action movement fields see a median of 2 triplets each. With all kernels zer
 identity predictor, and the ridge penalty, chosen on the validation set, shrinks towards it.
 """
 
-import math
 
 import numpy as np
 
@@ -28,7 +27,13 @@ from . import _residual
 from .base import PredictorMixin, json_params
 from .errors import ModelFileError
 from .persistence import load_npz, save_npz_atomic
-from .validation import check_actions, check_images, check_is_fitted, check_triplets
+from .validation import (
+    check_actions,
+    check_images,
+    check_is_fitted,
+    check_triplets,
+    retina_shape_of,
+)
 
 __all__ = ['LocalResidual']
 
@@ -106,18 +111,7 @@ class LocalResidual(PredictorMixin):
             raise ValueError(msg)
 
     def _shape(self, n_pixels, caller):
-        if self.retina_shape is not None:
-            shape = tuple(int(v) for v in self.retina_shape)
-            if len(shape) != 2 or shape[0] * shape[1] != n_pixels:
-                msg = f'{caller}: retina_shape {shape} does not have {n_pixels} pixels'
-                raise ValueError(msg)
-            return shape
-        side = math.isqrt(n_pixels)
-        if side * side != n_pixels:
-            msg = (f'{caller}: {n_pixels} pixels is not a square retina; pass '
-                   'retina_shape=(height, width)')
-            raise ValueError(msg)
-        return side, side
+        return retina_shape_of(self.retina_shape, n_pixels, caller)
 
     # -- the pieces -------------------------------------------------------------------------------
 

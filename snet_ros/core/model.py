@@ -18,7 +18,13 @@ from . import _solver
 from .base import PredictorMixin, json_params
 from .errors import ConvergenceWarning, ModelFileError
 from .persistence import check_history, load_npz, model_file_errors, save_npz_atomic
-from .validation import check_images, check_is_fitted, check_random_state, check_triplets
+from .validation import (
+    check_images,
+    check_is_fitted,
+    check_random_state,
+    check_triplets,
+    retina_shape_of,
+)
 
 __all__ = ['SNet']
 
@@ -464,14 +470,7 @@ class SNet(PredictorMixin):
     def retina_shape_(self) -> tuple[int, int]:
         """``(height, width)`` of the retina."""
         check_is_fitted(self, 'S_', 'SNet.retina_shape_')
-        if self.retina_shape is not None:
-            return tuple(int(v) for v in self.retina_shape)
-        side = math.isqrt(self.n_pixels_)
-        if side * side != self.n_pixels_:
-            msg = (f'SNet: {self.n_pixels_} pixels is not a square retina; '
-                   'pass retina_shape=(height, width)')
-            raise ValueError(msg)
-        return side, side
+        return retina_shape_of(self.retina_shape, self.n_pixels_, 'SNet')
 
     # -- persistence ------------------------------------------------------------------------------
 

@@ -37,6 +37,7 @@ from .validation import (
     check_is_fitted,
     check_random_state,
     check_triplets,
+    retina_shape_of,
 )
 
 __all__ = ['ResidualSNet', 'action_motion_from']
@@ -302,14 +303,7 @@ class ResidualSNet(PredictorMixin):
     def retina_shape_(self):
         """``(height, width)`` of the retina."""
         check_is_fitted(self, 'S_', 'ResidualSNet.retina_shape_')
-        if self.retina_shape is not None:
-            return tuple(int(v) for v in self.retina_shape)
-        side = math.isqrt(self.n_pixels_)
-        if side * side != self.n_pixels_:
-            msg = (f'ResidualSNet: {self.n_pixels_} pixels is not a square retina; '
-                   'pass retina_shape=(height, width)')
-            raise ValueError(msg)
-        return side, side
+        return retina_shape_of(self.retina_shape, self.n_pixels_, 'ResidualSNet')
 
     # -- persistence ------------------------------------------------------------------------------
 

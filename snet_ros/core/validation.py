@@ -4,13 +4,14 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['check_images', 'check_actions', 'check_triplets', 'check_random_state',
-           'check_is_fitted']
+__all__ = ['retina_shape_of', 'check_images', 'check_actions', 'check_triplets',
+           'check_random_state', 'check_is_fitted']
 
 
 def check_images(images: ArrayLike, name: str, caller: str,
@@ -111,3 +112,26 @@ def check_is_fitted(estimator: Any, attribute: str, caller: str) -> None:
         msg = (f'{caller}: this {type(estimator).__name__} is not fitted yet; '
                'call fit first')
         raise NotFittedError(msg)
+
+
+def retina_shape_of(retina_shape, n_pixels, caller):
+    """Return ``(height, width)``: ``retina_shape`` checked, or the square of ``n_pixels``.
+
+    Raises
+    ------
+    ValueError
+        Naming ``caller``, if ``retina_shape`` does not hold ``n_pixels`` pixels or, without
+        one, ``n_pixels`` is not a square.
+    """
+    if retina_shape is not None:
+        shape = tuple(int(v) for v in retina_shape)
+        if len(shape) != 2 or shape[0] * shape[1] != n_pixels:
+            msg = f'{caller}: retina_shape {shape} does not have {n_pixels} pixels'
+            raise ValueError(msg)
+        return shape
+    side = math.isqrt(int(n_pixels))
+    if side * side != n_pixels:
+        msg = (f'{caller}: {n_pixels} pixels is not a square retina; pass '
+               'retina_shape=(height, width)')
+        raise ValueError(msg)
+    return side, side
