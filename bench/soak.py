@@ -30,12 +30,9 @@ suite: test/nodes/test_soak.py runs a two-minute version asserting the same beha
 """
 
 import argparse
-import errno
-import fcntl
 import json
 import os
 from pathlib import Path
-import random
 import signal
 import subprocess
 import sys
@@ -46,24 +43,9 @@ import time
 REPO = Path(__file__).resolve().parents[1]
 DT_NS = 500_000_000
 
-
-def _free_domain_id():
-    """Lock a free ROS_DOMAIN_ID (the test suite's lock folder); return (id, lock file)."""
-    lock_dir = Path(tempfile.gettempdir()) / 'snet_ros_domain_ids'
-    lock_dir.mkdir(parents=True, exist_ok=True)
-    ids = list(range(1, 102))
-    random.SystemRandom().shuffle(ids)
-    for domain_id in ids:
-        lock = open(lock_dir / f'{domain_id}.lock', 'a+')
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as err:
-            lock.close()
-            if err.errno in (errno.EAGAIN, errno.EACCES):
-                continue
-            raise
-        return domain_id, lock
-    raise RuntimeError('no free ROS_DOMAIN_ID')
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+from snet_ros.tools._domain import lock_free_domain_id  # noqa: E402 - after the path fix-up
 
 
 def _ros_args(params):
@@ -170,7 +152,7 @@ def run_soak(flight_s=3600.0, time_scale=10.0, camera_rate_hz=20.0, warmup_min=1
     """
     lock = None
     if domain_id is None:
-        domain_id, lock = _free_domain_id()
+        domain_id, lock = lock_free_domain_id()
     workdir = Path(workdir or tempfile.mkdtemp(prefix='snet_soak_'))
     workdir.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, 'ROS_DOMAIN_ID': str(domain_id), 'PYTHONUNBUFFERED': '1',

@@ -11,27 +11,21 @@ Skips never pass silently. Every run ends with the list of skipped tests and the
 has what today's skips wait for (chromium, colcon, ``../shared``).
 """
 
-import errno
 import fcntl
 import fnmatch
 import os
 from pathlib import Path
-import random
 import sys
-import tempfile
 
 import pytest
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 SHARED_DATA = REPO_ROOT / '..' / 'shared' / 'data'
 
-# ROS_DOMAIN_ID 0 is everybody's default; 1..101 are valid on Linux with the default ports.
-DOMAIN_IDS = range(1, 102)
-_DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / 'snet_ros_domain_ids'
-
 if str(REPO_ROOT) not in sys.path:
     sys.path.insert(0, str(REPO_ROOT))
 
+from snet_ros.tools._domain import lock_free_domain_id  # noqa: E402 - after the path fix-up
 
 # Skips that are expected in CI too: node-id pattern (fnmatch) -> why the test cannot run there.
 # Keep it short; a skip whose reason CI can remove (a missing tool or data set) belongs in
@@ -114,25 +108,6 @@ def shared_data():
     return path
 
 
-def _acquire_domain_id():
-    """Lock a free domain id across processes; return ``(domain_id, open lock file)``."""
-    _DOMAIN_LOCK_DIR.mkdir(parents=True, exist_ok=True)
-    ids = list(DOMAIN_IDS)
-    random.SystemRandom().shuffle(ids)
-    for domain_id in ids:
-        lock = open(_DOMAIN_LOCK_DIR / f'{domain_id}.lock', 'a+')
-        try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as err:
-            lock.close()
-            if err.errno in (errno.EAGAIN, errno.EACCES):
-                continue
-            raise
-        return domain_id, lock
-    msg = f'all ROS_DOMAIN_IDs {DOMAIN_IDS.start}..{DOMAIN_IDS.stop - 1} are in use'
-    raise RuntimeError(msg)
-
-
 @pytest.fixture
 def ros_domain_id(monkeypatch):
     """Give the test its own ROS_DOMAIN_ID, limited to this host; restored afterwards.
@@ -140,7 +115,7 @@ def ros_domain_id(monkeypatch):
     The id is held with an advisory file lock in the temp folder, so concurrent test processes
     (xdist workers, other engineers' runs) never share one. Returns the id as an int.
     """
-    domain_id, lock = _acquire_domain_id()
+    domain_id, lock = lock_free_domain_id()
     monkeypatch.setenv('ROS_DOMAIN_ID', str(domain_id))
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     try:

@@ -17,12 +17,13 @@ and the ``snet-inspect`` command that draws its maps.
 
 import json
 import os
-import random
 import signal
 import subprocess
 import sys
 import tempfile
 import time
+
+from ._domain import lock_free_domain_id
 
 __all__ = ['main', 'RECENT']
 
@@ -99,7 +100,11 @@ def _stop(procs):
 def main(args=None):
     """Run the demo; return 0 when all three nodes ran to the end."""
     args = _parse(sys.argv if args is None else ['snet-demo'] + list(args))
-    os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(1, 101)))
+    lock = None
+    if 'ROS_DOMAIN_ID' not in os.environ:
+        # a free id, held for the demo's lifetime: two demos (or a test run) never meet
+        domain_id, lock = lock_free_domain_id()
+        os.environ['ROS_DOMAIN_ID'] = str(domain_id)
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ.setdefault('OMP_NUM_THREADS', '1')
     workdir = tempfile.mkdtemp(prefix='snet-demo-')
@@ -146,6 +151,8 @@ def main(args=None):
         rclpy.try_shutdown()
         _stop(procs)
     _print_model(model_path, workdir)
+    if lock is not None:
+        lock.close()
     return 0 if ok else 1
 
 
