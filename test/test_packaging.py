@@ -131,15 +131,11 @@ def test_ros_domain_id_fixture_gives_a_locked_localhost_domain(ros_domain_id):
     assert 1 <= ros_domain_id <= 101
     assert os.environ['ROS_DOMAIN_ID'] == str(ros_domain_id)
     assert os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] == 'LOCALHOST'
-    # Another process asking now gets a different id.
-    conftest = str(REPO_ROOT / 'test' / 'conftest.py')
-    code = (
-        'import importlib.util; '
-        f'spec = importlib.util.spec_from_file_location("c", {conftest!r}); '
-        'c = importlib.util.module_from_spec(spec); spec.loader.exec_module(c); '
-        'print(c._acquire_domain_id()[0])'
-    )
+    # Another process asking now (a demo, a soak, another test run) gets a different id.
+    code = ('from snet_ros.tools._domain import lock_free_domain_id; '
+            'print(lock_free_domain_id()[0])')
+    env = {**os.environ, 'PYTHONPATH': str(REPO_ROOT)}
     proc = subprocess.run(
-        [sys.executable, '-c', code], capture_output=True, text=True, timeout=60)
+        [sys.executable, '-c', code], capture_output=True, text=True, timeout=60, env=env)
     assert proc.returncode == 0, proc.stderr
     assert int(proc.stdout) != ros_domain_id
