@@ -28,9 +28,11 @@ learner:
     max_iter: 200
     # batch: SNet early-stopping patience
     patience: 10
+    # batch: plateau stopping tolerance (SNet); 0: patience only
+    plateau_tol: 5.0e-05
     # batch: wall-time cap of one training, seconds
     time_budget_s: 60.0
-    # batch: share of the buffer held out for early stopping
+    # batch: share of the buffer held out (time blocks) to stop early and choose the form
     val_fraction: 0.2
     # seed of the SNet initialisation and the validation split
     seed: 0

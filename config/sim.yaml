@@ -12,7 +12,8 @@ sim:
     camera_width: 64
     # camera image height in pixels
     camera_height: 64
-    # down (looking straight down at the environment) or forward (a pitched pinhole over it as a textured ground, with a treeline and sky)
+    # down (looking straight down) or forward (a pitched pinhole over a textured ground, a
+    # treeline and sky)
     camera_mode: 'down'
     # forward mode: downward pitch of the camera, degrees
     forward_pitch_deg: 10.0
@@ -26,7 +27,7 @@ sim:
     encoding: 'mono8'
     # also publish camera/image_raw/compressed (PNG)
     publish_compressed: false
-    # flight protocol: xy (translations), rz (yaw and altitude), random (continuous random flight)
+    # flight protocol: xy (translations), rz (yaw and altitude), random (continuous)
     flight: 'random'
     # flight seconds per move (between velocity changes)
     move_period_s: 0.5

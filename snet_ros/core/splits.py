@@ -54,7 +54,8 @@ def split_blocks(n: int, n_blocks: int = 10, val_fraction: float = 0.1,
     frame triplet ``k - 1`` ends on), so a random split would test on near-copies of training
     data. Instead the triplets are cut into ``n_blocks`` contiguous blocks of (almost) equal
     size; a seeded permutation gives ``round(test_fraction * n_blocks)`` (at least 1) blocks to
-    test, ``round(val_fraction * n_blocks)`` (at least 1 if ``val_fraction > 0``) to
+    test (none if ``test_fraction`` is 0: a train / validation split, as the learner node
+    makes), ``round(val_fraction * n_blocks)`` (at least 1 if ``val_fraction > 0``) to
     validation, the rest to training. The first triplet of a block that follows a block of
     another set is dropped ("purged"), so no frame appears in two sets.
 
@@ -79,12 +80,12 @@ def split_blocks(n: int, n_blocks: int = 10, val_fraction: float = 0.1,
         note = (f'only {n} triplets (< {MIN_TRIPLETS_TO_SPLIT}): all used for training, '
                 'no validation or test set')
         return Split(np.arange(n, dtype=np.int64), empty, empty, empty, ['train'], note)
-    if not (0 <= val_fraction < 1 and 0 < test_fraction < 1 and val_fraction + test_fraction < 1):
-        msg = (f'split_blocks: need 0 <= val_fraction, 0 < test_fraction and their sum < 1, '
+    if not (0 <= val_fraction < 1 and 0 <= test_fraction < 1 and val_fraction + test_fraction < 1):
+        msg = (f'split_blocks: need 0 <= val_fraction, 0 <= test_fraction and their sum < 1, '
                f'got {val_fraction} and {test_fraction}')
         raise ValueError(msg)
     k = max(3, min(int(n_blocks), n // 3))
-    n_test = max(1, int(round(test_fraction * k)))
+    n_test = max(1, int(round(test_fraction * k))) if test_fraction > 0 else 0
     n_val = max(1, int(round(val_fraction * k))) if val_fraction > 0 else 0
     if n_test + n_val >= k:
         n_val = max(0, k - n_test - 1)

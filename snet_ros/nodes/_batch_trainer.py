@@ -4,12 +4,13 @@
 
 The buffer is a ``deque(maxlen=buffer_size)``: memory stays flat however long the input runs.
 Every ``train_every`` new triplets (once the buffer holds ``min_triplets``), or on
-``snet/train``, a snapshot of the buffer goes to the worker (:mod:`._fit_worker`), which fits a
-new :class:`~snet_ros.core.model.SNet` (``val_fraction`` held out for early stopping and the
-reported RMSEs) while predictions keep flowing with the current model. The fitted S, M, P come
-back, the new model is swapped in under the node's lock and checkpointed atomically to
-``model_path`` (a crash leaves the previous file intact). At start the trainer resumes from
-``model_path`` when it exists (an online checkpoint is read as its SNet).
+``snet/train``, a snapshot of the buffer goes to the worker (:mod:`._fit_worker`), which fits
+the ``forms`` and keeps the best (``val_fraction`` held out as contiguous time blocks, for early
+stopping, the choice of form and the reported RMSEs) while predictions keep flowing with the
+current model. The fitted model comes back, is swapped in under the node's lock and is
+checkpointed atomically to ``model_path`` (a crash leaves the previous file intact). At start
+the trainer resumes from ``model_path`` when it exists (an online checkpoint is read as its
+SNet).
 
 Action ids the model has not seen (``action >= n_actions_``, e.g. new bin combinations from the
 collector) get the identity prediction and no score in the node; they are included in the next
@@ -27,6 +28,7 @@ import numpy as np
 
 from ..core.errors import ModelFileError
 from ..core.selection import load_model
+from ..core.splits import split_blocks
 from ._fit_worker import WorkerError, snet_from_reply
 
 __all__ = ['BatchTrainer']
@@ -143,20 +145,25 @@ class BatchTrainer:
             n_actions = max(host.max_n_actions, int(host.param('n_actions_min')))
             host.counts['n_since_training'] = 0
             self.training = True
+        # The buffer is in arrival order and consecutive triplets share a frame, so a random
+        # hold-out would validate (and choose the form) on near-copies of training triplets:
+        # hold out contiguous time blocks instead, and drop the triplet at each block boundary.
+        split = split_blocks(len(data), val_fraction=host.param('val_fraction'),
+                             test_fraction=0.0, random_state=host.param('seed'))
+        kept = np.concatenate([split.train, split.val])
+        kept.sort()
+        data = [data[k] for k in kept]
         I0 = np.stack([d[0] for d in data])
         I1 = np.stack([d[1] for d in data])
         actions = np.array([d[2] for d in data], dtype=np.int64)
         n_actions = max(n_actions, int(actions.max()) + 1)
-        rng = np.random.default_rng(host.param('seed'))
-        order = rng.permutation(len(data))
-        n_val = int(round(host.param('val_fraction') * len(data)))
-        val = np.sort(order[:n_val]) if n_val >= 5 else None
-        n_val = n_val if val is not None else 0
+        val = np.searchsorted(kept, split.val) if split.val.size else None
+        n_val = int(split.val.size)
         params = {'n_sensors': host.param('n_sensors'), 'n_motors': host.param('n_motors'),
                   'n_actions': n_actions, 'retina_shape': [int(v) for v in shape],
                   'max_iter': host.param('max_iter'), 'patience': host.param('patience'),
-                  # patience is the node's only stopping parameter: the patience rule alone
-                  'plateau_tol': None,
+                  # 0 turns the plateau rule off: the patience rule alone, as before it
+                  'plateau_tol': host.param('plateau_tol') or None,
                   'random_state': host.param('seed'),
                   'time_budget_s': host.param('time_budget_s')}
         self._job = {'generation': generation, 'params': params, 'n_pixels': I0.shape[1],

@@ -103,9 +103,12 @@ PARAMS = (
           non_negative, static=False),
     Param('max_iter', 200, 'batch: SNet outer iterations per training', positive, static=False),
     Param('patience', 10, 'batch: SNet early-stopping patience', positive, static=False),
+    Param('plateau_tol', 5e-5, 'batch: plateau stopping tolerance (SNet); 0: patience only',
+          non_negative, static=False),
     Param('time_budget_s', 60.0, 'batch: wall-time cap of one training, seconds', positive,
           static=False),
-    Param('val_fraction', 0.2, 'batch: share of the buffer held out for early stopping',
+    Param('val_fraction', 0.2, 'batch: share of the buffer held out (time blocks) to stop '
+          'early and choose the form',
           in_range(0.0, 0.5), static=False),
     Param('seed', 0, 'seed of the SNet initialisation and the validation split',
           non_negative, static=False),

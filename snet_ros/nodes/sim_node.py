@@ -86,8 +86,8 @@ PARAMS = (
     Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
     Param('camera_width', 64, 'camera image width in pixels', positive),
     Param('camera_height', 64, 'camera image height in pixels', positive),
-    Param('camera_mode', 'down', 'down (looking straight down at the environment) or forward '
-          '(a pitched pinhole over it as a textured ground, with a treeline and sky)',
+    Param('camera_mode', 'down', 'down (looking straight down) or forward (a pitched pinhole '
+          'over a textured ground, a treeline and sky)',
           one_of(*CAMERA_MODES)),
     Param('forward_pitch_deg', 10.0, 'forward mode: downward pitch of the camera, degrees',
           in_range(-80.0, 80.0)),
@@ -99,7 +99,7 @@ PARAMS = (
     Param('encoding', 'mono8', 'image encoding: ' + ', '.join(ENCODINGS), one_of(*ENCODINGS)),
     Param('publish_compressed', False, 'also publish camera/image_raw/compressed (PNG)'),
     Param('flight', 'random', 'flight protocol: xy (translations), rz (yaw and altitude), '
-          'random (continuous random flight)', one_of(*FLIGHTS)),
+          'random (continuous)', one_of(*FLIGHTS)),
     Param('move_period_s', 0.5, 'flight seconds per move (between velocity changes)', positive),
     Param('max_step_px', 8.0, 'largest x/y move per period, in environment pixels',
           non_negative),
