@@ -13,7 +13,7 @@ once; changing them at run time is refused with a reason saying so.
 import math
 from typing import Callable, NamedTuple, Optional
 
-__all__ = ['Param', 'declare', 'positive', 'non_negative', 'one_of', 'in_range', 'describe']
+__all__ = ['Param', 'declare', 'one_of', 'in_range', 'count', 'seconds', 'SEED_MAX', 'describe']
 
 
 class Param(NamedTuple):
@@ -26,16 +26,6 @@ class Param(NamedTuple):
     static: bool = True
 
 
-def positive(value):
-    """Check ``value > 0`` (and finite)."""
-    return None if math.isfinite(value) and value > 0 else f'must be > 0, got {value!r}'
-
-
-def non_negative(value):
-    """Check ``value >= 0`` (and finite)."""
-    return None if math.isfinite(value) and value >= 0 else f'must be >= 0, got {value!r}'
-
-
 def one_of(*choices):
     """Return a check that the value is one of ``choices``."""
     def check(value):
@@ -43,12 +33,33 @@ def one_of(*choices):
     return check
 
 
-def in_range(lo, hi):
-    """Return a check that ``lo <= value <= hi``."""
+def in_range(lo, hi, *, above=False):
+    """Return a check that ``lo <= value <= hi`` (``lo < value`` with ``above``).
+
+    The bounds also go into the parameter's descriptor (``integer_range`` or
+    ``floating_point_range``, by the default's type), so ``ros2 param describe`` shows them.
+    Every numeric parameter has an upper bound: a typo such as ``buffer_size:=50000000`` is
+    refused at start-up rather than found when the memory runs out.
+    """
     def check(value):
-        ok = math.isfinite(value) and lo <= value <= hi
-        return None if ok else f'must be in [{lo}, {hi}], got {value!r}'
+        ok = math.isfinite(value) and (lo < value if above else lo <= value) and value <= hi
+        return None if ok else f"must be in {'(' if above else '['}{lo}, {hi}], got {value!r}"
+    check.bounds = (lo, hi)
     return check
+
+
+def count(hi, lo=1):
+    """Return the check of an integer count in ``[lo, hi]``."""
+    return in_range(lo, hi)
+
+
+def seconds(hi=3600.0):
+    """Return the check of a duration or period in ``(0, hi]`` seconds."""
+    return in_range(0.0, hi, above=True)
+
+
+#: Upper bound of a seed, as the CLI tools have it (numpy takes any, ROS an int64).
+SEED_MAX = 2**32 - 1
 
 
 def declare(node, table):
@@ -81,12 +92,27 @@ def declare(node, table):
     node.add_on_set_parameters_callback(on_set)
     values = {}
     for spec in table:
-        descriptor = ParameterDescriptor(description=spec.description)
+        descriptor = ParameterDescriptor(description=spec.description,
+                                         **_range_fields(spec))
         values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor).value
     state['started'] = True
     return values
 
 
+def _range_fields(spec):
+    """Descriptor fields of ``spec``'s bounds, for ``ros2 param describe`` (none if unbounded)."""
+    from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+
+    bounds = getattr(spec.check, 'bounds', None)
+    if bounds is None or isinstance(spec.default, bool):
+        return {}
+    lo, hi = bounds
+    if isinstance(spec.default, int):
+        return {'integer_range': [IntegerRange(from_value=int(lo), to_value=int(hi), step=1)]}
+    if isinstance(spec.default, float):
+        return {'floating_point_range': [FloatingPointRange(from_value=float(lo),
+                                                            to_value=float(hi), step=0.0)]}
+    return {}
 
 
 def describe(table):

@@ -36,6 +36,7 @@ forgets the buffered poses.
 
 import json
 import os
+import sys
 import threading
 
 from nav_msgs.msg import Odometry
@@ -50,7 +51,7 @@ from ..io.images import ENCODINGS as ENCODINGS_INFO
 from ..io.triplet_msg import encode
 from ._diagnostics import ERROR, WARN, DiagnosticsPublisher, worst
 from ._files import resolve_path
-from ._params import Param, declare, in_range, non_negative, one_of, positive
+from ._params import SEED_MAX, Param, count, declare, in_range, one_of, seconds
 from ._spin import spin_node
 
 __all__ = ['CollectorNode', 'PARAMS', 'main', 'check_image_header']
@@ -65,29 +66,29 @@ PARAMS = (
           "to this node's clock at the first message) or 'boot' (time_boot_ms + "
           "mavlink_time_offset_s)", one_of('receipt', 'boot')),
     Param('mavlink_time_offset_s', 0.0, "seconds added to time_boot_ms with "
-          "mavlink_time_base 'boot'"),
-    Param('dt_s', 0.5, 'time between the two frames of a triplet, seconds', positive),
+          "mavlink_time_base 'boot'", in_range(-1e10, 1e10)),
+    Param('dt_s', 0.5, 'time between the two frames of a triplet, seconds', seconds()),
     Param('tolerance_fraction', 0.02, 'slack for stamp jitter, as a fraction of dt_s',
           in_range(0.0, 0.5)),
     Param('max_gap_factor', 2.0, 'a frame later than this many dt_s restarts the pairing',
           in_range(1.0, 1e6)),
-    Param('retina_height', 15, 'retina rows', positive),
-    Param('retina_width', 15, 'retina columns', positive),
+    Param('retina_height', 15, 'retina rows', count(64)),
+    Param('retina_width', 15, 'retina columns', count(64)),
     Param('interpolation', 'area', 'resize of the frame to the retina: area or bilinear',
           one_of('area', 'bilinear')),
     Param('frame', 'body', "frame of (dx, dy): 'body' (heading frame: what a body-fixed camera "
           "sees) or 'world'",
           one_of('world', 'body')),
-    Param('n_bins', 4, 'k-means bins per motion axis (dx, dy, dz, dyaw)', positive),
-    Param('warmup', 100, 'pairs used to fit the quantiser before triplets flow', positive),
+    Param('n_bins', 4, 'k-means bins per motion axis (dx, dy, dz, dyaw)', count(16)),
+    Param('warmup', 100, 'pairs used to fit the quantiser before triplets flow', count(1_000_000)),
     Param('unknown', 'new', "bin combinations unseen in warm-up: 'new' (new action id) or "
           "'ignore' (drop the triplet)", one_of('new', 'ignore')),
-    Param('max_pose_gap_s', 0.5, 'poses further apart are not interpolated between', positive),
+    Param('max_pose_gap_s', 0.5, 'poses further apart are not interpolated between', seconds()),
     Param('quantiser_path', '', "save the fitted quantiser here (atomic npz) and load it on "
           "start; '': $ROS_HOME/snet_ros/quantiser.npz; 'none': in memory only"),
-    Param('seed', 0, 'seed of the k-means initialisation', non_negative),
+    Param('seed', 0, 'seed of the k-means initialisation', count(SEED_MAX, lo=0)),
     Param('camera_frame_id', '', "frame_id of the triplets; '' uses the images' frame_id"),
-    Param('status_period_s', 2.0, 'period of snet/collector_status', positive),
+    Param('status_period_s', 2.0, 'period of snet/collector_status', seconds()),
 )
 
 _COUNTERS = ('n_images', 'n_poses', 'n_malformed_images', 'n_bad_images', 'n_bad_poses',
@@ -334,8 +335,8 @@ class CollectorNode(Node):
 
 def main(args=None):
     """Run the collector node until Ctrl-C."""
-    spin_node(CollectorNode, args)
+    return spin_node(CollectorNode, args, name='collector')
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

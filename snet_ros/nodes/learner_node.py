@@ -42,6 +42,7 @@ publishes. Ctrl-C saves the model.
 from collections import deque
 import json
 import os
+import sys
 import threading
 import time
 
@@ -64,7 +65,7 @@ from ._files import resolve_path
 from ._fit_worker import WorkerClient
 from ._mf_layout import QuantiserLayout
 from ._online_trainer import OnlineTrainer
-from ._params import Param, declare, in_range, non_negative, one_of, positive
+from ._params import SEED_MAX, Param, count, declare, in_range, one_of, seconds
 from ._spin import spin_node
 
 __all__ = ['LearnerNode', 'PARAMS', 'main']
@@ -89,47 +90,49 @@ PARAMS = (
     Param('quantiser_path', '', "the collector's quantiser file, read to lay snet/mf_map out "
           "over the motion axes; '': $ROS_HOME/snet_ros/quantiser.npz; 'none': id order"),
     Param('buffer_size', 5000, 'most triplets kept for training (oldest dropped); online: the '
-          'replay buffer', positive),
-    Param('train_every', 200, 'batch: retrain after this many new triplets', positive,
+          'replay buffer', count(1_000_000)),
+    Param('train_every', 200, 'batch: retrain after this many new triplets', count(1_000_000),
           static=False),
     Param('min_triplets', 100, 'batch: no automatic training below this many buffered triplets',
-          positive, static=False),
-    Param('n_sensors', 9, 'receptive fields of the SNet', positive, static=False),
-    Param('n_motors', 9, 'movement fields of the SNet', positive, static=False),
+          count(1_000_000), static=False),
+    Param('n_sensors', 9, 'receptive fields of the SNet', count(4096), static=False),
+    Param('n_motors', 9, 'movement fields of the SNet', count(4096), static=False),
     Param('forms', 'paper residual local', 'batch: forward-model forms fitted at each training; '
           'the one with the lowest validation RMSE is kept (snet_ros.core.selection)',
           _forms, static=False),
     Param('n_actions_min', 0, 'size the model for at least this many action ids',
-          non_negative, static=False),
-    Param('max_iter', 200, 'batch: SNet outer iterations per training', positive, static=False),
-    Param('patience', 10, 'batch: SNet early-stopping patience', positive, static=False),
+          count(65536, lo=0), static=False),
+    Param('max_iter', 200, 'batch: SNet outer iterations per training', count(100_000),
+          static=False),
+    Param('patience', 10, 'batch: SNet early-stopping patience', count(100_000), static=False),
     Param('plateau_tol', 5e-5, 'batch: plateau stopping tolerance (SNet); 0: patience only',
-          non_negative, static=False),
-    Param('time_budget_s', 60.0, 'batch: wall-time cap of one training, seconds', positive,
+          in_range(0.0, 1.0), static=False),
+    Param('time_budget_s', 60.0, 'batch: wall-time cap of one training, seconds', seconds(86400.0),
           static=False),
     Param('val_fraction', 0.2, 'batch: share of the buffer held out (time blocks) to stop '
           'early and choose the form',
           in_range(0.0, 0.5), static=False),
     Param('seed', 0, 'seed of the SNet initialisation and the validation split',
-          non_negative, static=False),
+          count(SEED_MAX, lo=0), static=False),
     Param('forgetting', 0.999, 'online: forgetting factor per triplet, in (0, 1] (1 / (1 - f) '
           'triplets of memory)', _forgetting),
     Param('online_warmup', 200, 'online: buffered triplets before the model is updated (and, '
-          'from scratch, used)', positive),
-    Param('online_s_every', 50, 'online: triplets between receptive-field (S) steps', positive),
-    Param('online_s_steps', 10, 'online: L-BFGS-B iterations per S step', positive),
+          'from scratch, used)', count(1_000_000)),
+    Param('online_s_every', 50, 'online: triplets between receptive-field (S) steps',
+          count(1_000_000)),
+    Param('online_s_steps', 10, 'online: L-BFGS-B iterations per S step', count(10_000)),
     Param('online_refine_every', 0, 'online: triplets between idle-time refine rounds (joint '
-          'steps on the buffer in the worker; 0: none)', non_negative, static=False),
+          'steps on the buffer in the worker; 0: none)', count(1_000_000, lo=0), static=False),
     Param('max_pending', 200, 'online: most triplets waiting for the worker (oldest dropped)',
-          positive),
+          count(1_000_000)),
     Param('checkpoint_every', 200, 'online: checkpoint after this many updated triplets',
-          positive, static=False),
+          count(1_000_000), static=False),
     Param('exafference_alpha', 0.05, 'update rate of the self-caused residual level',
           in_range(0.0, 1.0), static=False),
     Param('exafference_threshold', 3.0, 'frames scoring above this do not update the level',
-          positive, static=False),
-    Param('map_scale', 16, 'pixels per retina pixel in snet/rf_map', positive),
-    Param('status_period_s', 2.0, 'period of snet/status', positive),
+          in_range(0.0, 1e6, above=True), static=False),
+    Param('map_scale', 16, 'pixels per retina pixel in snet/rf_map', count(64)),
+    Param('status_period_s', 2.0, 'period of snet/status', seconds()),
 )
 
 
@@ -421,8 +424,8 @@ def _save_on_exit(node):
 
 def main(args=None):
     """Run the learner until Ctrl-C; Ctrl-C saves the model."""
-    spin_node(LearnerNode, args, on_exit=_save_on_exit)
+    return spin_node(LearnerNode, args, on_exit=_save_on_exit, name='learner')
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

@@ -49,6 +49,7 @@ flights, the external object) is documented in :mod:`snet_ros.sim.world`.
 import json
 import math
 import os
+import sys
 
 from geometry_msgs.msg import PointStamped
 from nav_msgs.msg import Odometry
@@ -64,7 +65,7 @@ from ..sim import ENVIRONMENT_NAMES, get_environment
 from ..sim.forward_camera import ForwardCamera, render_flight_frame
 from ..sim.world import FLIGHTS, CameraFlight
 from ._diagnostics import WARN, DiagnosticsPublisher, worst
-from ._params import Param, declare, in_range, non_negative, one_of, positive
+from ._params import SEED_MAX, Param, count, declare, in_range, one_of, seconds
 from ._spin import spin_node
 
 __all__ = ['SimNode', 'PARAMS', 'main']
@@ -82,10 +83,10 @@ def _environment(value):
 PARAMS = (
     Param('environment', 'texture', 'built-in environment (texture, vstripes, dstripes, dots) '
           'or an image file path', _environment, static=False),
-    Param('env_size', 512, 'side of a built-in environment in pixels', positive),
-    Param('seed', 0, 'seed of the environment, start point and flight', non_negative),
-    Param('camera_width', 64, 'camera image width in pixels', positive),
-    Param('camera_height', 64, 'camera image height in pixels', positive),
+    Param('env_size', 512, 'side of a built-in environment in pixels', count(8192, lo=16)),
+    Param('seed', 0, 'seed of the environment, start point and flight', count(SEED_MAX, lo=0)),
+    Param('camera_width', 64, 'camera image width in pixels', count(4096)),
+    Param('camera_height', 64, 'camera image height in pixels', count(4096)),
     Param('camera_mode', 'down', 'down (looking straight down) or forward (a pitched pinhole '
           'over a textured ground, a treeline and sky)',
           one_of(*CAMERA_MODES)),
@@ -93,37 +94,38 @@ PARAMS = (
           in_range(-80.0, 80.0)),
     Param('forward_hfov_deg', 80.0, 'forward mode: horizontal field of view, degrees',
           in_range(1.0, 170.0)),
-    Param('camera_rate_hz', 10.0, 'frames per second of wall time', positive),
+    Param('camera_rate_hz', 10.0, 'frames per second of wall time',
+          in_range(0.0, 1000.0, above=True)),
     Param('time_scale', 1.0, 'flight seconds per wall second (stamps advance this much faster)',
-          positive),
+          in_range(0.0, 1000.0, above=True)),
     Param('encoding', 'mono8', 'image encoding: ' + ', '.join(ENCODINGS), one_of(*ENCODINGS)),
     Param('publish_compressed', False, 'also publish camera/image_raw/compressed (PNG)'),
     Param('flight', 'random', 'flight protocol: xy (translations), rz (yaw and altitude), '
           'random (continuous)', one_of(*FLIGHTS)),
-    Param('move_period_s', 0.5, 'flight seconds per move (between velocity changes)', positive),
+    Param('move_period_s', 0.5, 'flight seconds per move (between velocity changes)', seconds()),
     Param('max_step_px', 8.0, 'largest x/y move per period, in environment pixels',
-          non_negative),
-    Param('max_dyaw', 0.3, 'largest yaw change per period, radians', non_negative),
-    Param('max_dz', 0.5, 'largest altitude change per period, metres', non_negative),
-    Param('n_levels', 4, 'step values per axis for the xy and rz flights', positive),
+          in_range(0.0, 1e4)),
+    Param('max_dyaw', 0.3, 'largest yaw change per period, radians', in_range(0.0, math.pi)),
+    Param('max_dz', 0.5, 'largest altitude change per period, metres', in_range(0.0, 100.0)),
+    Param('n_levels', 4, 'step values per axis for the xy and rz flights', count(64)),
     Param('metres_per_pixel', 0.01, 'size of one environment pixel on the ground, metres',
-          positive),
+          in_range(0.0, 100.0, above=True)),
     Param('altitude_ref', 10.0, 'altitude (m) at which zoom = 1; zoom = altitude_ref / z',
-          positive),
-    Param('z_min', 7.0, 'lowest altitude of the flight, metres', positive),
-    Param('z_max', 14.0, 'highest altitude of the flight, metres', positive),
+          in_range(0.0, 1e4, above=True)),
+    Param('z_min', 7.0, 'lowest altitude of the flight, metres', in_range(0.0, 1e4, above=True)),
+    Param('z_max', 14.0, 'highest altitude of the flight, metres', in_range(0.0, 1e4, above=True)),
     Param('frame_id', 'odom', 'world frame of the odometry (REP 105)'),
     Param('child_frame_id', 'base_link', 'body frame of the odometry'),
     Param('camera_frame_id', 'camera', 'frame_id of the camera images'),
     Param('object_enabled', False, 'draw the external moving object (exafference tests)'),
     Param('object_start_s', 0.0, 'flight time at which the object schedule starts, seconds',
-          non_negative),
-    Param('object_on_s', 3.0, 'seconds visible in each on/off cycle', non_negative),
-    Param('object_off_s', 3.0, 'seconds hidden in each on/off cycle', non_negative),
-    Param('object_size_px', 16, 'side of the object square, camera pixels', positive),
+          in_range(0.0, 1e6)),
+    Param('object_on_s', 3.0, 'seconds visible in each on/off cycle', in_range(0.0, 1e6)),
+    Param('object_off_s', 3.0, 'seconds hidden in each on/off cycle', in_range(0.0, 1e6)),
+    Param('object_size_px', 16, 'side of the object square, camera pixels', count(4096)),
     Param('object_speed_px_s', 20.0, 'object speed over the image, camera pixels per second',
-          non_negative),
-    Param('object_value', 1.0, 'object intensity in [0, 1]', non_negative),
+          in_range(0.0, 1e4)),
+    Param('object_value', 1.0, 'object intensity in [0, 1]', in_range(0.0, 1.0)),
 )
 
 
@@ -272,8 +274,8 @@ class SimNode(Node):
 
 def main(args=None):
     """Run the sim node until Ctrl-C."""
-    spin_node(SimNode, args)
+    return spin_node(SimNode, args, name='sim')
 
 
 if __name__ == '__main__':
-    main()
+    sys.exit(main())

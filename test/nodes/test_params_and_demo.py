@@ -31,8 +31,10 @@ def test_an_invalid_parameter_stops_the_node_at_start_with_the_reason(ros_domain
         [sys.executable, '-m', 'snet_ros.nodes.collector_node', '--ros-args', '-p',
          'image_transport:=carrier_pigeon'], capture_output=True, text=True, timeout=60,
         cwd=REPO_ROOT)
-    assert proc.returncode != 0
-    assert 'image_transport' in proc.stderr and 'must be one of' in proc.stderr
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == [
+        "collector: error: parameter image_transport refused: must be one of ('raw', "
+        "'compressed'), got 'carrier_pigeon'"], proc.stderr[-2000:]
 
 
 def test_launch_file_compiles():
