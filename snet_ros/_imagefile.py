@@ -16,6 +16,7 @@ Two things OpenCV does not do for us:
   and nothing stray reaches the terminal.
 """
 
+import atexit
 import contextlib
 import logging
 import os
@@ -154,11 +155,21 @@ _native_lock = threading.Lock()
 _capture_file = {}  # pid -> the temporary file fd 2 points to during a decode (reused)
 
 
+def _close_capture_files():
+    """Close the capture files (at exit, and the parent's copy after a fork)."""
+    for tmp in _capture_file.values():
+        tmp.close()
+    _capture_file.clear()
+
+
+atexit.register(_close_capture_files)
+
+
 def _capture_target():
     """Return the process's reusable capture file, emptied (a new one after a fork)."""
     tmp = _capture_file.get(os.getpid())
     if tmp is None:
-        _capture_file.clear()
+        _close_capture_files()
         tmp = _capture_file[os.getpid()] = tempfile.TemporaryFile()
     tmp.seek(0)
     tmp.truncate()
