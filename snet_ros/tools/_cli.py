@@ -8,6 +8,7 @@ from pathlib import Path
 import shutil
 import sys
 import tempfile
+import time
 from typing import Optional, Sequence
 
 
@@ -51,14 +52,16 @@ class ArgumentParser(argparse.ArgumentParser):
 
 
 class ProgressLog:
-    """Progress lines on stderr that never come before an error line.
+    """Progress lines on stderr that do not bury a quick error line.
 
     On a terminal a single status line is rewritten in place and cleared by :meth:`fail`, so
-    an error leaves exactly its own line; on a pipe or file the lines are kept and written
-    by :meth:`done` when the run succeeds, and dropped by :meth:`fail`.
+    an error leaves exactly its own line. On a pipe or file (CI, ``nohup``) the lines are
+    held for the first ``hold_s`` seconds and dropped by a :meth:`fail` in that time, so bad
+    input (found before the work starts) still prints one line; after that they are written
+    as they come, so a run of hours shows its progress while it runs.
     """
 
-    def __init__(self, quiet=False, stream=None):
+    def __init__(self, quiet=False, stream=None, hold_s=10.0, clock=time.monotonic):
         self.stream = stream if stream is not None else sys.stderr
         self.quiet = quiet
         try:
@@ -67,6 +70,9 @@ class ProgressLog:
             self.tty = False
         self.lines = []
         self._shown = False
+        self._clock = clock
+        self._release_at = clock() + float(hold_s)
+        self._streaming = False
 
     def __call__(self, text):
         """Show (terminal) or keep (pipe) one progress line."""
@@ -79,19 +85,25 @@ class ProgressLog:
             self._shown = True
         else:
             self.lines.append(text)
+            if self._streaming or self._clock() >= self._release_at:
+                self._streaming = True
+                self._write_kept()
+
+    def _write_kept(self):
+        for line in self.lines:
+            self.stream.write(line + '\n')
+        self.lines = []
+        self.stream.flush()
 
     def done(self):
         """End a successful run: keep the last status line, or write the kept lines."""
         if self.tty and self._shown:
             self.stream.write('\n')
-        for line in self.lines:
-            self.stream.write(line + '\n')
-        self.lines = []
+        self._write_kept()
         self._shown = False
-        self.stream.flush()
 
     def fail(self):
-        """End a failed run: clear the status line, drop the kept lines."""
+        """End a failed run: clear the status line, drop the lines still held."""
         if self.tty and self._shown:
             self.stream.write('\r\x1b[K')
             self.stream.flush()

@@ -557,3 +557,44 @@ def test_progress_on_a_terminal_keeps_the_last_status_line_on_success():
     log('wrote o')
     log.done()
     assert term.text.split('\r\x1b[K')[-1] == 'wrote o\n'
+
+
+class _Pipe(_Terminal):
+    def isatty(self):
+        return False
+
+
+class _Clock:
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now
+
+
+def test_progress_on_a_pipe_is_dropped_by_a_quick_error():
+    from snet_ros.tools._cli import ProgressLog
+    pipe, clock = _Pipe(), _Clock()
+    log = ProgressLog(stream=pipe, hold_s=10.0, clock=clock)
+    log('reading')
+    clock.now += 9.0
+    log('checking')
+    log.fail()
+    pipe.write('replay: error: x\n')
+    assert pipe.text == 'replay: error: x\n'
+
+
+def test_progress_on_a_pipe_streams_once_the_run_outlasts_the_hold():
+    # a report of hours in CI or under nohup must show its progress while it runs
+    from snet_ros.tools._cli import ProgressLog
+    pipe, clock = _Pipe(), _Clock()
+    log = ProgressLog(stream=pipe, hold_s=10.0, clock=clock)
+    log('reading')
+    assert pipe.text == ''
+    clock.now += 10.0
+    log('run 1/10')
+    assert pipe.text == 'reading\nrun 1/10\n'
+    log('run 2/10')
+    assert pipe.text.endswith('run 2/10\n')
+    log.done()
+    assert pipe.text == 'reading\nrun 1/10\nrun 2/10\n'
