@@ -7,6 +7,7 @@ import sys
 import rclpy
 from rclpy.exceptions import InvalidParameterValueException
 from rclpy.executors import ExternalShutdownException
+from rclpy.signals import SignalHandlerOptions
 
 __all__ = ['spin_node']
 
@@ -33,7 +34,10 @@ def spin_node(make_node, args=None, on_exit=None, name='node'):
     int
         The exit code: 0, or 2 for a refused parameter.
     """
-    rclpy.init(args=args)
+    # rclpy's own SIGINT handler shuts the context down before ``on_exit`` runs, so what the
+    # learner logs on its way out could not reach rosout. Let Ctrl-C be Python's
+    # KeyboardInterrupt instead; rclpy still handles SIGTERM (ros2 launch's second signal).
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.SIGTERM)
     node = None
     code = 0
     try:

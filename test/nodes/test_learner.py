@@ -98,7 +98,8 @@ def test_kill_9_mid_training_keeps_the_checkpoint_and_a_restart_resumes(
     params = AsyncParameterClient(listener.node, 'learner')
     assert params.wait_for_services(timeout_sec=10)
     future = params.set_parameters([Parameter('max_iter', value=100000),
-                                    Parameter('patience', value=100000)])
+                                    Parameter('patience', value=100000),
+                                    Parameter('plateau_tol', value=0.0)])
     listener.wait_for(future.done, 10, 'set_parameters', node_procs)
     assert all(r.successful for r in future.result().results)
     assert _call(listener, 'snet/train', node_procs).success
@@ -145,6 +146,9 @@ def test_ctrl_c_saves_the_model(node_procs, listener, json_status, triplets, tmp
     assert node_procs.stop('learner', sig=signal.SIGINT) == 0
     assert SNet.load(model_path).n_actions_ == 81
     assert not _pid_alive(worker_pid)  # stopped by the learner's shutdown
+    # the exit log line is written while ROS still runs, so it reaches rosout too
+    log = node_procs.log('learner')
+    assert 'on exit: saved to' in log and 'Failed to publish log message' not in log, log[-3000:]
 
 
 def test_buffer_is_bounded_and_bad_triplets_are_counted(node_procs, listener, json_status,

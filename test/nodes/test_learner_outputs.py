@@ -180,10 +180,11 @@ def test_predictions_residuals_maps_unknown_actions_and_reset(node_procs, listen
 
 def test_time_budget_ends_a_training_that_would_not_stop(node_procs, listener, json_status,
                                                          triplets, tmp_path):
-    # max_iter and patience this large would run for hours; the budget ends it after ~1 s.
+    # max_iter and patience this large, without the plateau rule, would run for hours; the
+    # budget ends it after ~1 s.
     model_path = tmp_path / 'model.npz'
     pub = _start(node_procs, listener, model_path, max_iter=100000, patience=100000,
-                 time_budget_s=1.0)
+                 plateau_tol=0.0, time_budget_s=1.0)
     _publish(pub, _msgs(triplets, n=200))
     listener.wait_for(lambda: json_status(listener.got('snet/status')).get('n_buffer') == 200,
                       30, '200 buffered', node_procs)
