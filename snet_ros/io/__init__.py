@@ -6,6 +6,7 @@ The functions read duck-typed messages (rclpy or rosbags ``sensor_msgs/Image``,
 ``CompressedImage``, ``nav_msgs/Odometry``) and work one sample at a time:
 
 - :mod:`.images`: message -> gray float image -> retina vector.
+- :mod:`.image_decode`: image files decoded under a pixel budget, decoder errors kept.
 - :mod:`.motion`: 4-DoF poses (REP 103), motion deltas, an interpolating :class:`PoseTrack`.
 - :mod:`.pairing`: subsampling a frame stream to pairs ``dt`` apart.
 - :mod:`.quantiser`: per-axis 1-D k-means and action ids for bin combinations.

@@ -17,9 +17,9 @@ import cv2
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .. import _imagefile
-from .._imagefile import ImageDecodeError, encoded_image_size
+from . import image_decode
 from .errors import ImageFormatError
+from .image_decode import ImageDecodeError, encoded_image_size
 
 __all__ = ['ENCODINGS', 'image_msg_to_gray', 'compressed_msg_to_gray', 'to_gray', 'to_retina',
            'image_fields', 'WRITE_ENCODINGS', 'encoded_image_size',
@@ -48,13 +48,13 @@ _INTERPOLATIONS = {'area': cv2.INTER_AREA, 'bilinear': cv2.INTER_LINEAR}
 
 
 def decode_image_bytes(data, what):
-    """Decode with :func:`snet_ros._imagefile.decode_image_bytes`; raise ImageFormatError.
+    """Decode with :func:`snet_ros.io.image_decode.decode_image_bytes`; raise ImageFormatError.
 
     The pixel budget is checked from the header and corrupt data reported by the decoder is
     an error.
     """
     try:
-        return _imagefile.decode_image_bytes(data, what)
+        return image_decode.decode_image_bytes(data, what)
     except ImageDecodeError as err:
         raise ImageFormatError(str(err)) from err
 
@@ -112,7 +112,7 @@ def image_msg_to_gray(msg: Any) -> np.ndarray:
         msg_ = f'image_msg_to_gray: {encoding} image has an empty size {width}x{height}'
         raise ImageFormatError(msg_)
     try:
-        _imagefile.check_pixel_budget(width, height, f'image_msg_to_gray: {encoding} image')
+        image_decode.check_pixel_budget(width, height, f'image_msg_to_gray: {encoding} image')
     except ImageDecodeError as err:
         raise ImageFormatError(str(err)) from err
     if step < width * bpp:
@@ -161,7 +161,7 @@ def compressed_msg_to_gray(msg: Any) -> np.ndarray:
     ------
     ImageFormatError
         If OpenCV cannot decode the data, the decoder reports corrupt data, or the header
-        declares more than :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS`; the message names
+        declares more than :data:`snet_ros.io.image_decode.MAX_IMAGE_PIXELS`; the message names
         the format and the byte count.
     """
     fmt = str(msg.format)
@@ -169,7 +169,7 @@ def compressed_msg_to_gray(msg: Any) -> np.ndarray:
         msg_ = f'compressed_msg_to_gray: format {fmt!r} (compressedDepth) is not supported'
         raise ImageFormatError(msg_)
     try:
-        gray = _imagefile.decode_image_bytes(msg.data, 'compressed_msg_to_gray')
+        gray = image_decode.decode_image_bytes(msg.data, 'compressed_msg_to_gray')
     except ImageDecodeError as err:
         size = _as_bytes_array(msg.data).size
         msg_ = f'compressed_msg_to_gray: {size} bytes of format {fmt!r}: {err.reason}'

@@ -227,14 +227,14 @@ def load_environment(path, min_size=_MIN_SIZE):
     ------
     ValueError
         If the file is missing, does not decode (or the decoder reports corrupt data),
-        declares more than :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS` pixels, is smaller
+        declares more than :data:`snet_ros.io.image_decode.MAX_IMAGE_PIXELS` pixels, is smaller
         than ``min_size``, or a float image holds NaN or inf.
     """
     path = Path(path)
     if not path.is_file():
         msg = f'load_environment: no such image file: {str(path)!r}'
         raise ValueError(msg)
-    from .._imagefile import decode_image_bytes
+    from ..io.image_decode import decode_image_bytes
     # an ImageDecodeError is a ValueError naming the file
     img = decode_image_bytes(path.read_bytes(), f'load_environment: {str(path)!r}')
     if img.dtype.kind == 'f' and not np.all(np.isfinite(img)):

@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from snet_ros import _imagefile
+from snet_ros.io import image_decode
 from snet_ros.io.errors import ImageFormatError
 from snet_ros.io.images import compressed_msg_to_gray, encoded_image_size, image_msg_to_gray
 
@@ -29,7 +29,7 @@ def test_header_size_of_garbage_is_unknown():
 
 def test_compressed_image_over_the_budget_is_refused_before_decoding(monkeypatch):
     ok, buf = cv2.imencode('.png', np.zeros((40, 50), dtype=np.uint8))
-    monkeypatch.setattr(_imagefile, 'MAX_IMAGE_PIXELS', 1999)
+    monkeypatch.setattr(image_decode, 'MAX_IMAGE_PIXELS', 1999)
     decoded = []
     monkeypatch.setattr(cv2, 'imdecode', lambda *a: decoded.append(1))
     msg = SimpleNamespace(format='png', data=buf.tobytes())
@@ -39,7 +39,7 @@ def test_compressed_image_over_the_budget_is_refused_before_decoding(monkeypatch
 
 
 def test_raw_image_over_the_budget_is_refused_from_its_size_fields(monkeypatch):
-    monkeypatch.setattr(_imagefile, 'MAX_IMAGE_PIXELS', 100)
+    monkeypatch.setattr(image_decode, 'MAX_IMAGE_PIXELS', 100)
     msg = SimpleNamespace(encoding='mono8', height=20000, width=20000, step=20000, data=b'')
     with pytest.raises(ImageFormatError, match='20000x20000 pixels exceeds the pixel budget'):
         image_msg_to_gray(msg)
@@ -47,7 +47,7 @@ def test_raw_image_over_the_budget_is_refused_from_its_size_fields(monkeypatch):
 
 def test_an_image_at_the_budget_decodes(monkeypatch):
     ok, buf = cv2.imencode('.png', np.full((10, 10), 255, dtype=np.uint8))
-    monkeypatch.setattr(_imagefile, 'MAX_IMAGE_PIXELS', 100)
+    monkeypatch.setattr(image_decode, 'MAX_IMAGE_PIXELS', 100)
     gray = compressed_msg_to_gray(SimpleNamespace(format='png', data=buf.tobytes()))
     assert gray.shape == (10, 10) and gray.min() == 1.0
 

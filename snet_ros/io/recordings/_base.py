@@ -12,7 +12,7 @@ from typing import Self
 
 import numpy as np
 
-from ..._imagefile import ImageDecodeError, decode_image_bytes
+from ..image_decode import ImageDecodeError, decode_image_bytes
 from ..motion import Pose
 from .errors import RecordingError
 
@@ -100,7 +100,7 @@ def read_gray_file(path, where=''):
 
     8-bit files are divided by 255; 16-bit files (PNG/TIFF) by 65535; float files (TIFF) must
     hold finite values and are clipped to [0, 1]. The header's size is checked against
-    :data:`snet_ros._imagefile.MAX_IMAGE_PIXELS` before decoding, and a frame the decoder
+    :data:`snet_ros.io.image_decode.MAX_IMAGE_PIXELS` before decoding, and a frame the decoder
     reports as corrupt is refused rather than used.
     """
     try:

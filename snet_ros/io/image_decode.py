@@ -2,8 +2,8 @@
 # SPDX-License-Identifier: Apache-2.0
 """Decode image files safely: a pixel budget read from the header, and decoder errors kept.
 
-Shared by :mod:`snet_ros.io` (camera frames, recording frames) and :mod:`snet_ros.sim`
-(environment images); it imports nothing of snet_ros, so both layers may use it.
+Used for camera and recording frames (:mod:`snet_ros.io`) and for environment images
+(:mod:`snet_ros.sim`); it imports nothing else of snet_ros.
 
 Two things OpenCV does not do for us:
 
@@ -66,7 +66,7 @@ def check_pixel_budget(width, height, what):
     """
     if int(width) * int(height) > MAX_IMAGE_PIXELS:
         reason = (f'image of {int(width)}x{int(height)} pixels exceeds the pixel budget of '
-                  f'{MAX_IMAGE_PIXELS} pixels (snet_ros._imagefile.MAX_IMAGE_PIXELS)')
+                  f'{MAX_IMAGE_PIXELS} pixels (snet_ros.io.image_decode.MAX_IMAGE_PIXELS)')
         raise ImageDecodeError(what, reason, over_budget=True)
 
 
