@@ -14,8 +14,9 @@ from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
 from snet_ros.sim import ENVIRONMENT_NAMES, get_environment
 
-__all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'to_list', 'mean_sd',
-           'package_version', 'environment_label', 'load_environment', 'task_environment']
+__all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'trivial_rmse', 'to_list',
+           'mean_sd', 'package_version', 'environment_label', 'load_environment',
+           'task_environment']
 
 _LOG = logging.getLogger(__name__)
 
@@ -83,6 +84,29 @@ def fit_snet(train, val, n_sensors=9, n_motors=9, seed=0, max_iter=500):
                  tol=1e-4, patience=10, plateau_tol=None, init='partition',
                  random_state=int(seed))
     return model, fit_timed(model, train, val)
+
+
+def trivial_rmse(train, test):
+    """Test RMSE of the two predictors every learned model is reported beside.
+
+    ``identity`` predicts that nothing moves (``i1' = i0``); ``patch mean`` a flat image at
+    ``i0``'s mean intensity. Neither learns anything, so they cost nothing to compute on every
+    experiment's own test sets.
+
+    Returns
+    -------
+    dict
+        ``{'identity': float, 'patch mean': float}``
+    """
+    from snet_ros.core.baselines import IdentityPredictor, PatchMeanPredictor
+
+    n_actions = int(train.n_actions)
+    out = {}
+    for name, est in (('identity', IdentityPredictor(n_actions=n_actions)),
+                      ('patch mean', PatchMeanPredictor(n_actions=n_actions))):
+        est.fit(train.I0, train.I1, train.actions)
+        out[name] = float(est.rmse(test.I0, test.I1, test.actions))
+    return out
 
 
 def to_list(arr, digits=6):

@@ -27,6 +27,7 @@ from ._common import (
     package_version,
     task_environment,
     to_list,
+    trivial_rmse,
 )
 
 __all__ = ['DEFAULT_ENVIRONMENTS', 'run_environment']
@@ -48,6 +49,8 @@ def _environment_fit(spec, label, env_size, seed, protocol, r, runs, n_per_actio
         f'{model.n_iter_}, test RMSE {err:.4f}')
     out = {'best_iter': int(model.best_iter_), 'n_iter': int(model.n_iter_), 'rmse': err,
            'fit_s': secs, 'contiguous': bool(maps.contiguous_rfs(model.S_, model.retina_shape_))}
+    refs = trivial_rmse(train, test)
+    out['identity'], out['patch_mean'] = refs['identity'], refs['patch mean']
     if r == 0:
         out['S'] = to_list(model.S_)
         out['retina_shape'] = [int(v) for v in model.retina_shape_]
@@ -66,7 +69,9 @@ def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
     -------
     result : dict
         ``cells``: one per (environment, protocol) with ``best_iter_runs``, ``n_iter_runs``,
-        ``rmse_runs`` and their means, ``contiguous`` (runs with contiguous RFs), ``S`` and
+        ``rmse_runs`` and their means, ``identity_runs`` and ``patch_mean_runs`` (the trivial
+        predictors on the same test sets) and their means, ``contiguous`` (runs with
+        contiguous RFs), ``S`` and
         ``retina_shape`` of run 0; ``thumbnails``: a 96x96 crop of each environment (0..1).
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
@@ -88,11 +93,12 @@ def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
         for pname in protocols:
             prot = get_protocol(pname)
             cell = {'environment': label, 'protocol': prot.name, 'best_iter_runs': [],
-                    'n_iter_runs': [], 'rmse_runs': [], 'fit_s_runs': [], 'contiguous': 0}
+                    'n_iter_runs': [], 'rmse_runs': [], 'fit_s_runs': [], 'identity_runs': [],
+                    'patch_mean_runs': [], 'contiguous': 0}
             for (k_spec, k_prot, r), fit in zip(keys, fits):
                 if environment_label(k_spec) != label or k_prot != prot.name:
                     continue
-                for key in ('best_iter', 'n_iter', 'rmse', 'fit_s'):
+                for key in ('best_iter', 'n_iter', 'rmse', 'fit_s', 'identity', 'patch_mean'):
                     cell[f'{key}_runs'].append(fit[key])
                 cell['contiguous'] += int(fit['contiguous'])
                 if r == 0:
@@ -100,6 +106,8 @@ def run_environment(environments=DEFAULT_ENVIRONMENTS, protocols=('xy', 'rz'),
                     cell['retina_shape'] = fit['retina_shape']
             mean, sd = mean_sd(cell['rmse_runs'])
             cell.update({'rmse_mean': mean, 'rmse_std': sd,
+                         'identity_mean': float(np.mean(cell['identity_runs'])),
+                         'patch_mean_mean': float(np.mean(cell['patch_mean_runs'])),
                          'best_iter_mean': float(np.mean(cell['best_iter_runs'])),
                          'n_iter_mean': float(np.mean(cell['n_iter_runs']))})
             cells.append(cell)

@@ -26,6 +26,7 @@ from ._common import (
     mean_sd,
     package_version,
     task_environment,
+    trivial_rmse,
 )
 from .compare import snet_example
 
@@ -69,7 +70,8 @@ def _size_fit(environment, env_size, seed, protocol, r, ns, n_motors, n_per_acti
     say(f'{prefix}{ns} RFs fitted in {secs:.1f} s ({model.n_iter_} iterations), test RMSE '
         f'{err:.4f}, {len(empty)} empty')
     return {'rmse': err, 'empty': len(empty), 'empty_ids': empty, 'n_iter': int(model.n_iter_),
-            'fit_s': secs, 'example': snet_example(model, prot, test) if r == 0 else None}
+            'fit_s': secs, 'example': snet_example(model, prot, test) if r == 0 else None,
+            'references': trivial_rmse(train, test)}
 
 
 def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
@@ -86,7 +88,9 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
     result : dict
         ``sizes``: per number of RFs ``rmse_mean``, ``rmse_std``, ``rmse_runs``,
         ``empty_runs`` (count per run), ``empty_mean``, ``empty_ids_runs``, ``n_iter_runs``,
-        ``fit_s_runs``, ``paper_empty`` and ``example`` (run 0's model for the figures).
+        ``fit_s_runs``, ``paper_empty`` and ``example`` (run 0's model for the figures);
+        ``references``: identity and patch mean on the same test sets (``rmse_runs``,
+        ``rmse_mean``, ``rmse_std``).
     """
     prot = get_protocol(protocol)
     progress = progress if isinstance(progress, Progress) else Progress(progress)
@@ -100,12 +104,14 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
     tasks = [(spec, env_size, seed, prot.name, r, ns, n_motors, int(n_per_action),
               max_iter, f'size {prot.name} run {r + 1}/{runs} (seed {int(seed) + r}): ')
              for r, ns in keys]
+    ref_runs = {}      # run -> references (every size of a run has the same test set)
     for (r, ns), fit in zip(keys, runner.map(_size_fit, tasks, say=progress)):
         entry = per_size[ns]
         for key in ('rmse', 'empty', 'empty_ids', 'n_iter', 'fit_s'):
             entry[f'{key}_runs'].append(fit[key])
         if r == 0:
             entry['example'] = fit['example']
+        ref_runs.setdefault(r, fit['references'])
     out = []
     for ns, entry in per_size.items():
         mean, sd = mean_sd(entry['rmse_runs'])
@@ -122,4 +128,15 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
                 'snet_max_iter': int(max_iter), 'empty_definition': EMPTY_DEFINITION,
                 'version': package_version()}
     return {'experiment': 'size', 'settings': settings, 'sizes': out,
+            'references': _references([ref_runs[r] for r in sorted(ref_runs)]),
             'summary': {'wall_s': time.perf_counter() - t_start}}
+
+
+def _references(per_run):
+    """``{name: {'rmse_runs', 'rmse_mean', 'rmse_std'}}`` from one references dict per run."""
+    out = {}
+    for name in ('identity', 'patch mean'):
+        runs = [ref[name] for ref in per_run]
+        mean, sd = mean_sd(runs)
+        out[name] = {'rmse_runs': runs, 'rmse_mean': mean, 'rmse_std': sd}
+    return out

@@ -167,13 +167,15 @@ def compare_tables(result):
 
 
 def size_tables(result):
-    """ExpSize: RMSE and empty RFs per number of RFs, beside the paper's counts."""
+    """ExpSize: RMSE and empty RFs per number of RFs; paper counts and trivial predictors."""
     rows = []
     for entry in result['sizes']:
         paper = entry.get('paper_empty')
         rows.append([str(entry['n_sensors']), fmt_pm(entry['rmse_mean'], entry['rmse_std']),
                      f"{entry['empty_mean']:.1f}", ' '.join(str(v) for v in entry['empty_runs']),
                      'n/a' if paper is None else str(paper)])
+    for name, ref in result.get('references', {}).items():
+        rows.append([name, fmt_pm(ref['rmse_mean'], ref['rmse_std']), '', '', ''])
     return [Table(
         key='size-table', title=f"ExpSize ({_PROTOCOL_NAME.get(result['settings']['protocol'])}"
                                 f", nm = 9): influence of the number of RFs",
@@ -188,14 +190,19 @@ def environment_tables(result):
         rows.append([entry['environment'], _PROTOCOL_NAME.get(entry['protocol']),
                      f"{entry['best_iter_mean']:.0f}", f"{entry['n_iter_mean']:.0f}",
                      fmt_pm(entry['rmse_mean'], entry['rmse_std']),
+                     fmt_rmse(entry.get('identity_mean')), fmt_rmse(entry.get('patch_mean_mean')),
                      f"{entry['contiguous']} of {len(entry['rmse_runs'])}"])
     return [Table(
         key='environment-table', title='Influence of the environment type (9 RFs, 9 MFs)',
         columns=['environment', 'protocol', 'iterations to convergence', 'iterations run',
-                 'test RMSE', 'RFs contiguous'],
+                 'test RMSE', 'identity', 'patch mean', 'RFs contiguous'],
         rows=rows, note='Iterations to convergence: the iteration with the best validation '
                         'RMSE (the parameters kept), mean over runs; iterations run include '
-                        'the patience window after it.')]
+                        'the patience window after it. They count iterations of our joint '
+                        "L-BFGS-B solver, not of the paper's alternating Algorithm 1 (Fig. "
+                        '12), so only their order across environments compares. Identity and '
+                        'patch mean: mean test RMSE of the trivial predictors on the same test '
+                        'sets.')]
 
 
 def drone_tables(result):

@@ -5,6 +5,7 @@
 import json
 
 import numpy as np
+import pytest
 
 from snet_ros.experiments.environment import run_environment
 from snet_ros.experiments.tables import environment_tables
@@ -22,3 +23,21 @@ def test_run_environment_reports_iterations_and_rf_maps_per_cell():
     assert np.asarray(res['thumbnails']['dots']).shape == (96, 96)
     rows = environment_tables(res)[0].rows
     assert rows[0][:2] == ['vstripes', 'ExpXY']
+
+
+def test_every_cell_reports_identity_and_patch_mean_on_its_own_test_set():
+    from snet_ros.core.baselines import IdentityPredictor
+    from snet_ros.sim import ACT_RZ, get_environment, make_splits
+
+    res = run_environment(environments=('dots',), protocols=('rz',), runs=2, n_per_action=3,
+                          max_iter=2, env_size=256, seed=4)
+    (cell,) = res['cells']
+    assert len(cell['identity_runs']) == len(cell['patch_mean_runs']) == 2
+    # run 1 uses seed 5: recompute its identity RMSE from the same split
+    env = get_environment('dots', size=256, random_state=4)
+    train, _, test = make_splits(env, ACT_RZ, 3, random_state=5)
+    ident = IdentityPredictor(n_actions=train.n_actions).fit(train.I0, train.I1, train.actions)
+    assert cell['identity_runs'][1] == pytest.approx(ident.rmse(test.I0, test.I1,
+                                                                test.actions), rel=1e-12)
+    row = environment_tables(res)[0].rows[0]
+    assert row[5] == f"{cell['identity_mean']:.4f}" and row[6] == f"{cell['patch_mean_mean']:.4f}"

@@ -7,6 +7,7 @@ import json
 import numpy as np
 
 from snet_ros.experiments.size import EMPTY_DEFINITION, empty_rfs, run_size
+from snet_ros.experiments.tables import size_tables
 
 
 def test_empty_rfs_counts_zero_weak_and_never_winning_fields():
@@ -33,3 +34,9 @@ def test_run_size_reports_rmse_and_empty_rfs_per_size():
         assert np.asarray(e['example']['S']).shape == (e['n_sensors'], 225)
     assert res['sizes'][1]['paper_empty'] == 0
     assert res['settings']['empty_definition'] == EMPTY_DEFINITION
+    # the trivial predictors on the same test sets, in the JSON and as rows of the table
+    refs = res['references']
+    assert set(refs) == {'identity', 'patch mean'}
+    assert all(len(v['rmse_runs']) == 1 and 0 < v['rmse_mean'] < 1 for v in refs.values())
+    rows = size_tables(res)[0].rows
+    assert [r[0] for r in rows] == ['4', '9', 'identity', 'patch mean']
