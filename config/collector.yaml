@@ -16,7 +16,7 @@ collector:
     tolerance_fraction: 0.02
     # a frame later than this many dt_s restarts the pairing
     max_gap_factor: 2.0
-    # retina rows
+    # retina rows (rows x columns <= 4096)
     retina_height: 15
     # retina columns
     retina_width: 15

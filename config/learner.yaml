@@ -28,7 +28,7 @@ learner:
     max_iter: 200
     # batch: SNet early-stopping patience
     patience: 10
-    # batch: plateau stopping tolerance (SNet); 0: patience only
+    # batch: plateau stopping tolerance (SNet); 0.0: patience only
     plateau_tol: 5.0e-05
     # batch: wall-time cap of one training, seconds
     time_budget_s: 60.0

@@ -2,7 +2,8 @@
 # Use: ros2 run snet_ros sim --ros-args --params-file config/sim.yaml
 sim:
   ros__parameters:
-    # built-in environment (texture, vstripes, dstripes, dots) or an image file path; may change at run time
+    # built-in environment (texture, vstripes, dstripes, dots, gravel, grass, brick) or an
+    # image file path; may change at run time
     environment: 'texture'
     # side of a built-in environment in pixels
     env_size: 512
@@ -21,7 +22,7 @@ sim:
     forward_hfov_deg: 80.0
     # frames per second of wall time
     camera_rate_hz: 10.0
-    # flight seconds per wall second (stamps advance this much faster)
+    # flight seconds per wall second
     time_scale: 1.0
     # image encoding: mono8, rgb8, bgr8, mono16, 32FC1
     encoding: 'mono8'

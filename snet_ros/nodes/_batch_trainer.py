@@ -150,15 +150,17 @@ class BatchTrainer:
         # hold out contiguous time blocks instead, and drop the triplet at each block boundary.
         split = split_blocks(len(data), val_fraction=host.param('val_fraction'),
                              test_fraction=0.0, random_state=host.param('seed'))
-        kept = np.concatenate([split.train, split.val])
-        kept.sort()
-        data = [data[k] for k in kept]
+        # Fewer than 5 held out would choose the form on noise: train on everything instead.
+        val = None
+        if split.val.size >= 5:
+            kept = np.sort(np.concatenate([split.train, split.val]))
+            data = [data[k] for k in kept]
+            val = np.searchsorted(kept, split.val)
+        n_val = 0 if val is None else int(val.size)
         I0 = np.stack([d[0] for d in data])
         I1 = np.stack([d[1] for d in data])
         actions = np.array([d[2] for d in data], dtype=np.int64)
         n_actions = max(n_actions, int(actions.max()) + 1)
-        val = np.searchsorted(kept, split.val) if split.val.size else None
-        n_val = int(split.val.size)
         params = {'n_sensors': host.param('n_sensors'), 'n_motors': host.param('n_motors'),
                   'n_actions': n_actions, 'retina_shape': [int(v) for v in shape],
                   'max_iter': host.param('max_iter'), 'patience': host.param('patience'),

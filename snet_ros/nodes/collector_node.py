@@ -40,6 +40,7 @@ import sys
 import threading
 
 from nav_msgs.msg import Odometry
+from rclpy.exceptions import InvalidParameterValueException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import CompressedImage, Image
@@ -55,6 +56,9 @@ from ._params import SEED_MAX, Param, count, declare, in_range, one_of, seconds
 from ._spin import spin_node
 
 __all__ = ['CollectorNode', 'PARAMS', 'main', 'check_image_header']
+
+#: Largest retina (pixels) the collector builds, as replay's ``--retina`` (the 64x64 scale).
+MAX_RETINA_PIXELS = 64 * 64
 
 PARAMS = (
     Param('image_transport', 'raw', 'raw: sensor_msgs/Image on camera/image_raw; compressed: '
@@ -72,8 +76,9 @@ PARAMS = (
           in_range(0.0, 0.5)),
     Param('max_gap_factor', 2.0, 'a frame later than this many dt_s restarts the pairing',
           in_range(1.0, 1e6)),
-    Param('retina_height', 15, 'retina rows', count(64)),
-    Param('retina_width', 15, 'retina columns', count(64)),
+    Param('retina_height', 15, 'retina rows (rows x columns <= 4096)',
+          count(4096)),
+    Param('retina_width', 15, 'retina columns', count(4096)),
     Param('interpolation', 'area', 'resize of the frame to the retina: area or bilinear',
           one_of('area', 'bilinear')),
     Param('frame', 'body', "frame of (dx, dy): 'body' (heading frame: what a body-fixed camera "
@@ -124,6 +129,12 @@ class CollectorNode(Node):
         p = self.params = declare(self, PARAMS)
         self.quantiser_path = resolve_path(p['quantiser_path'], 'quantiser.npz')
         self.retina_shape = (p['retina_height'], p['retina_width'])
+        n_pixels = self.retina_shape[0] * self.retina_shape[1]
+        if n_pixels > MAX_RETINA_PIXELS:
+            raise InvalidParameterValueException(
+                'retina_width', p['retina_width'],
+                f'retina_height x retina_width = {n_pixels} pixels, more than '
+                f'{MAX_RETINA_PIXELS} (64x64)')
         self.lock = threading.Lock()
         self.counts = dict.fromkeys(_COUNTERS, 0)
         self._base = {}  # builder counters of builders replaced after a reset

@@ -105,7 +105,7 @@ PARAMS = (
     Param('max_iter', 200, 'batch: SNet outer iterations per training', count(100_000),
           static=False),
     Param('patience', 10, 'batch: SNet early-stopping patience', count(100_000), static=False),
-    Param('plateau_tol', 5e-5, 'batch: plateau stopping tolerance (SNet); 0: patience only',
+    Param('plateau_tol', 5e-5, 'batch: plateau stopping tolerance (SNet); 0.0: patience only',
           in_range(0.0, 1.0), static=False),
     Param('time_budget_s', 60.0, 'batch: wall-time cap of one training, seconds', seconds(86400.0),
           static=False),
@@ -418,8 +418,7 @@ class LearnerNode(Node):
 
 def _save_on_exit(node):
     ok, message = node.save()
-    if ok:
-        node.get_logger().info(f'on exit: {message}')
+    return f'on exit: {message}' if ok else None
 
 
 def main(args=None):

@@ -81,9 +81,9 @@ def _environment(value):
 
 
 PARAMS = (
-    Param('environment', 'texture', 'built-in environment (texture, vstripes, dstripes, dots) '
-          'or an image file path', _environment, static=False),
-    Param('env_size', 512, 'side of a built-in environment in pixels', count(8192, lo=16)),
+    Param('environment', 'texture', 'built-in environment (' + ', '.join(ENVIRONMENT_NAMES)
+          + ') or an image file path', _environment, static=False),
+    Param('env_size', 512, 'side of a built-in environment in pixels', count(8192, lo=32)),
     Param('seed', 0, 'seed of the environment, start point and flight', count(SEED_MAX, lo=0)),
     Param('camera_width', 64, 'camera image width in pixels', count(4096)),
     Param('camera_height', 64, 'camera image height in pixels', count(4096)),
@@ -96,7 +96,7 @@ PARAMS = (
           in_range(1.0, 170.0)),
     Param('camera_rate_hz', 10.0, 'frames per second of wall time',
           in_range(0.0, 1000.0, above=True)),
-    Param('time_scale', 1.0, 'flight seconds per wall second (stamps advance this much faster)',
+    Param('time_scale', 1.0, 'flight seconds per wall second',
           in_range(0.0, 1000.0, above=True)),
     Param('encoding', 'mono8', 'image encoding: ' + ', '.join(ENCODINGS), one_of(*ENCODINGS)),
     Param('publish_compressed', False, 'also publish camera/image_raw/compressed (PNG)'),

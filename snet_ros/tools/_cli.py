@@ -103,10 +103,12 @@ class ProgressLog:
         self._shown = False
 
     def fail(self):
-        """End a failed run: clear the status line, drop the lines still held."""
+        """End a failed run: clear the status line; drop held lines unless the hold is over."""
         if self.tty and self._shown:
             self.stream.write('\r\x1b[K')
             self.stream.flush()
+        if not self.tty and self._clock() >= self._release_at:
+            self._write_kept()   # a long run: its progress belongs above its error
         self.lines = []
         self._shown = False
 

@@ -206,7 +206,7 @@ def _check_opts(opts):
 # recording -> triplets
 
 class _Progress:
-    """Time-stamped progress lines through a :class:`ProgressLog` (never before an error)."""
+    """Time-stamped progress lines through a :class:`ProgressLog` (held 10 s on a pipe)."""
 
     def __init__(self, quiet):
         self.log = ProgressLog(quiet)

@@ -81,3 +81,9 @@ def test_the_plateau_rule_is_on_by_default_and_zero_turns_it_off():
 def test_no_validation_below_ten_triplets_or_at_zero_fraction():
     assert _request(8)['val'] is None
     assert _request(100, val_fraction=0.0)['val'] is None
+
+
+def test_no_validation_on_fewer_than_five_held_out_triplets():
+    # 12 triplets make 3 blocks of 4; one block, less its purged triplet, is 3: too few
+    fields = _request(12)
+    assert fields['val'] is None and len(fields['I0']) == 12

@@ -90,3 +90,31 @@ def test_a_buffer_size_typo_stops_the_learner_at_start(ros_domain_id, tmp_path):
     assert proc.stderr.strip().splitlines() == [
         'learner: error: parameter buffer_size refused: Parameter buffer_size out of range. '
         'Min: 1, Max: 1000000, value: 500000000'], proc.stderr[-2000:]
+
+
+@pytest.mark.parametrize('module, args, line', [
+    ('learner_node', ['plateau_tol:=0', 'model_path:=none'],
+     "learner: error: parameter plateau_tol refused: Trying to set parameter 'plateau_tol' to "
+     "'0' of type 'INTEGER', expecting type 'DOUBLE'"),
+    ('collector_node', ['retina_height:=100', 'retina_width:=100', 'quantiser_path:=none'],
+     'collector: error: parameter retina_width refused: retina_height x retina_width = 10000 '
+     'pixels, more than 4096 (64x64)'),
+    ('sim_node', ['env_size:=16'],
+     'sim: error: parameter env_size refused: Parameter env_size out of range. Min: 32, Max: '
+     '8192, value: 16'),
+])
+def test_a_wrong_type_or_size_is_one_line_and_exit_2(ros_domain_id, tmp_path, module, args,
+                                                      line):
+    argv = [sys.executable, '-m', f'snet_ros.nodes.{module}', '--ros-args']
+    for arg in args:
+        argv += ['-p', arg]
+    proc = subprocess.run(argv, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert proc.stderr.strip().splitlines() == [line], proc.stderr[-2000:]
+
+
+def test_a_wide_retina_that_replay_accepts_is_accepted(rclpy_context):
+    from snet_ros.nodes.collector_node import PARAMS
+    (height,) = [p for p in PARAMS if p.name == 'retina_height']
+    (width,) = [p for p in PARAMS if p.name == 'retina_width']
+    assert height.check(16) is None and width.check(128) is None

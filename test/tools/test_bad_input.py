@@ -598,3 +598,14 @@ def test_progress_on_a_pipe_streams_once_the_run_outlasts_the_hold():
     assert pipe.text.endswith('run 2/10\n')
     log.done()
     assert pipe.text == 'reading\nrun 1/10\nrun 2/10\n'
+
+
+def test_a_failure_after_the_hold_keeps_the_progress_above_the_error():
+    from snet_ros.tools._cli import ProgressLog
+    pipe, clock = _Pipe(), _Clock()
+    log = ProgressLog(stream=pipe, hold_s=10.0, clock=clock)
+    log('reading')
+    clock.now += 30.0          # quiet for a while, then the run fails
+    log.fail()
+    pipe.write('replay: error: x\n')
+    assert pipe.text == 'reading\nreplay: error: x\n'
