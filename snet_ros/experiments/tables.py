@@ -11,7 +11,7 @@ import html
 import math
 
 __all__ = ['Table', 'fmt_rmse', 'fmt_pm', 'fmt_count', 'fmt_ratio', 'compare_tables',
-           'size_tables', 'environment_tables', 'drone_tables', 'tables_for']
+           'size_tables', 'environment_tables', 'drone_tables', 'tables_for', 'report_tables']
 
 _PROTOCOL_NAME = {'xy': 'ExpXY', 'rz': 'ExpRZ'}
 
@@ -40,6 +40,17 @@ class Table:
                 out.append(line)
         if self.note:
             out.append(self.note)
+        return '\n'.join(out)
+
+    def to_markdown(self):
+        """Return a GitHub-flavoured Markdown table, its title in bold above and note below."""
+        def row(cells):
+            return '| ' + ' | '.join(str(c).replace('|', '\\|') for c in cells) + ' |'
+        align = ['---'] + ['---:'] * (len(self.columns) - 1)
+        out = [f'**{self.title}**', '', row(self.columns), '|' + '|'.join(align) + '|']
+        out += [row(r) for r in self.rows]
+        if self.note:
+            out += ['', self.note]
         return '\n'.join(out)
 
     def to_html(self):
@@ -227,3 +238,53 @@ def tables_for(result):
     kind = result['experiment']
     return {'compare': compare_tables, 'size': size_tables, 'environment': environment_tables,
             'drone': drone_tables}[kind](result)
+
+
+def report_tables(results):
+    """Every table of a report's ``results.json`` (or of one experiment's JSON), in order."""
+    if 'experiment' in results:
+        return tables_for(results)
+    out = []
+    for key in ('compare_xy', 'compare_rz', 'size', 'environment', 'drone'):
+        res = results.get(key)
+        if res and 'skipped' not in res:
+            out += tables_for(res)
+    if 'claims' in results:
+        from .claims import claims_table
+        out.append(claims_table(results['claims']))
+    return out
+
+
+def main(argv=None):
+    """``python -m snet_ros.experiments.tables JSON``: print the tables of stored results.
+
+    ``JSON`` is a report's ``results.json`` or an experiment's ``--json`` file; ``--markdown``
+    prints Markdown (for docs/RESULTS.md), otherwise aligned text.
+    """
+    import argparse
+    import json
+    from pathlib import Path
+
+    parser = argparse.ArgumentParser(prog='python -m snet_ros.experiments.tables',
+                                     description='Print the tables of stored results.')
+    parser.add_argument('results', metavar='JSON', help="a report's results.json, or an "
+                                                         "experiment's --json file")
+    parser.add_argument('--markdown', action='store_true', help='Markdown instead of text')
+    args = parser.parse_args(argv)
+    try:
+        results = json.loads(Path(args.results).read_text(encoding='utf-8'))
+        tables = report_tables(results) if isinstance(results, dict) else []
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        parser.exit(2, f'{parser.prog}: error: {args.results}: not readable results '
+                       f'({type(err).__name__}: {err})\n')
+    if not tables:
+        parser.exit(2, f'{parser.prog}: error: {args.results}: holds no experiment results '
+                       '(expected a report results.json or an experiment --json file)\n')
+    for table in tables:
+        print(table.to_markdown() if args.markdown else table.to_text())
+        print()
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

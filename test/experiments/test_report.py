@@ -308,3 +308,29 @@ def test_quick_report_command_writes_report_and_json(tmp_path, capsys):
     assert 'Quick report' in page
     if CHROMIUM is not None:
         check_in_browser(tmp_path / 'out' / 'report.html', tmp_path)
+
+
+def test_tables_cli_prints_every_table_of_results_json_as_markdown(tiny_report, capsys):
+    from snet_ros.experiments.tables import main, report_tables
+
+    path = tiny_report['dir'] / 'results.json'
+    assert main([str(path), '--markdown']) == 0
+    out = capsys.readouterr().out
+    tables = report_tables(tiny_report['results'])
+    assert len(tables) == out.count('\n|---|')
+    for table in tables:
+        assert f'**{table.title}**' in out
+        for row in table.rows:
+            assert '| ' + ' | '.join(str(c) for c in row) + ' |' in out
+
+
+def test_tables_cli_names_a_file_that_is_not_results(tmp_path, capsys):
+    from snet_ros.experiments.tables import main
+
+    bad = tmp_path / 'notes.json'
+    bad.write_text('{"hello": 1}')
+    with pytest.raises(SystemExit) as exc:
+        main([str(bad)])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and 'notes.json' in err[0]
