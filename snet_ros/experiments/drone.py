@@ -8,7 +8,10 @@ of the 4 degrees of freedom ``(dx, dy, dz, dyaw)`` quantised into 4 bins by k-me
 bin combination one action id (:func:`snet_ros.io.triplet_builder.build_triplets`). Train /
 validation / test sets are contiguous time blocks (consecutive triplets are near-copies, so a
 random split would test on training data), seeded per run. SNet is fitted with 9 and with 16
-RFs (9 MFs); the linear NNet, identity and patch mean are references.
+RFs (9 MFs); the linear NNet, identity and patch mean are references. Beside the paper's SNet,
+each run also fits the forms ``replay`` and the learner node choose among, on the package's
+default body-frame moves (same frame pairs, same blocks), and reports the one its validation
+block picks (``selected``).
 """
 
 from pathlib import Path
@@ -19,6 +22,7 @@ import numpy as np
 from snet_ros.core.baselines import IdentityPredictor, LinearNNet, PatchMeanPredictor
 from snet_ros.core.metrics import rmse_per_pixel
 from snet_ros.core.parallel import TaskRunner
+from snet_ros.core.residual import action_motion_from
 from snet_ros.core.splits import split_blocks
 
 from ._common import Progress, fit_snet, fit_timed, mean_sd, package_version, to_list
@@ -49,17 +53,22 @@ def default_recording(bags_dir=_BAGS):
     raise ValueError(msg)
 
 
-def load_triplets(recording, retina_shape=(15, 15), dt_s=0.5, n_bins=4, random_state=0):
-    """Triplets of a recording; return ``(triplets, info)`` with the reader's choices."""
+def load_triplets(recording, retina_shape=(15, 15), dt_s=0.5, n_bins=4, random_state=0,
+                  frame='world'):
+    """Triplets of a recording; return ``(triplets, info)`` with the reader's choices.
+
+    ``frame`` is the frame of the moves before quantisation: ``'world'`` as the paper
+    measured, ``'body'`` (the heading frame) as the collector and replay do by default. The
+    frame pairs, and so the images of every triplet, do not depend on it.
+    """
     from snet_ros.io.errors import StreamError
     from snet_ros.io.recordings import RecordingError, open_recording
     from snet_ros.io.triplet_builder import build_triplets
     try:
         with open_recording(recording) as rec:
             poses = list(rec.poses())
-            # The paper's reproduction keeps the world frame it was measured with.
             triplets, _ = build_triplets(rec.images(), poses, retina_shape=retina_shape,
-                                         dt_s=dt_s, n_bins=n_bins, frame='world',
+                                         dt_s=dt_s, n_bins=n_bins, frame=frame,
                                          random_state=random_state)
             info = {'image_topic': rec.image_topic, 'motion_topic': rec.motion_topic,
                     'duration_s': float(rec.duration_s)}
@@ -74,10 +83,42 @@ def _split(n, seed):
     return s.train, s.val, s.test, s.note
 
 
-def _drone_fit(train, val, test, what, n_motors, seed_r, max_iter, r, runs, say):
-    """One task of :func:`run_drone`: an SNet with ``what`` RFs, or ``'references'``."""
+def _select_fit(train, val, test, sizes, n_motors, seed_r, max_iter, action_motion):
+    """Fit the forms replay and the learner node choose among; score the validation's choice.
+
+    Every form of :data:`snet_ros.core.selection.FORMS` (the paper's SNet, the residual SNet
+    and the local residual model, at each of ``sizes`` RFs) is fitted on ``train`` and the one
+    with the lowest validation RMSE is scored on ``test``, as ``replay`` does. The paper's SNet
+    rows of this experiment stay the paper's; this row shows what a user of the package gets.
+    """
+    from snet_ros.core.selection import fit_and_select, make_candidates
+
+    candidates = make_candidates(sizes, n_motors, n_actions=int(train.n_actions),
+                                 retina_shape=tuple(int(v) for v in train.retina_shape),
+                                 random_state=seed_r, max_iter=max_iter)
+    validation = (val.I0, val.I1, val.actions) if len(val) else None
+    name, fitted, results = fit_and_select(candidates, (train.I0, train.I1, train.actions),
+                                           validation, action_motion=action_motion)
+    if name is None:
+        errors = '; '.join(f'{k}: {v.get("error")}' for k, v in results.items())
+        raise ValueError(f'drone: every forward-model form failed to fit ({errors})')
+    return {'chosen': name, 'rmse': float(fitted[name].rmse(test.I0, test.I1, test.actions)),
+            'val_rmse': {k: v.get('val_rmse') for k, v in results.items()}}
+
+
+def _drone_fit(train, val, test, what, n_motors, seed_r, max_iter, r, runs, sizes=(),
+               action_motion=None, *, say):
+    """Run one task of :func:`run_drone`: SNet with ``what`` RFs, references or selection.
+
+    ``what`` is a number of RFs, ``'references'`` or ``'selected'`` (:func:`_select_fit`).
+    """
     from snet_ros.viz import maps
     val_arg = val if len(val) else None
+    if what == 'selected':
+        out = _select_fit(train, val, test, sizes, n_motors, seed_r, max_iter, action_motion)
+        say(f"drone run {r + 1}/{runs} (seed {seed_r}): validation chose {out['chosen']}, "
+            f"test RMSE {out['rmse']:.4f}")
+        return out
     if what == 'references':
         n_actions = int(train.n_actions)
         out = {}
@@ -120,13 +161,26 @@ def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_it
     result : dict
         ``sizes``: per number of RFs ``rmse_runs`` and mean/sd, ``per_pixel_rmse`` (mean over
         runs), ``n_used_mean``, ``n_iter_mean``, ``example`` (run 0: ``S``, ``M``, strips);
-        ``references``: RMSE of NNet, identity and patch mean.
+        ``references``: RMSE of NNet, identity and patch mean; ``selected``: the package's
+        own choice per run (:func:`_select_fit`: ``chosen_runs``, ``rmse_runs``, mean/sd and
+        every candidate's validation RMSE).
     """
     progress = progress if isinstance(progress, Progress) else Progress(progress)
     t_start = time.perf_counter()
     path = Path(recording) if recording is not None else default_recording()
-    trip, info = load_triplets(path, dt_s=dt_s, random_state=seed)
+    # The paper's reproduction keeps the world frame it was measured with.
+    trip, info = load_triplets(path, dt_s=dt_s, random_state=seed, frame='world')
     progress(f'drone: {len(trip)} triplets, {trip.n_actions} action ids from {path.name}')
+    # The package's own choice gets the package's default, body-frame moves, on the same frame
+    # pairs: the same images, so the same test blocks and the same identity RMSE.
+    body, _ = load_triplets(path, dt_s=dt_s, random_state=seed, frame='body')
+    if len(body) != len(trip) or not np.array_equal(body.I0, trip.I0):
+        msg = (f'drone: the world- and body-frame triplets of {path} differ in their frames '
+               f'({len(trip)} against {len(body)} triplets)')
+        raise ValueError(msg)
+    # The move behind each id feeds the residual and local forms; moves are inputs, not
+    # targets, so every triplet may say (as in replay and the learner).
+    body_motion = action_motion_from(body.motion, body.actions, body.n_actions)
     shape = tuple(int(v) for v in trip.retina_shape)
     entries = {int(ns): {'n_sensors': int(ns), 'rmse_runs': [], 'pp': [], 'n_used_runs': [],
                          'n_iter_runs': [], 'fit_s_runs': []} for ns in sizes}
@@ -140,12 +194,20 @@ def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_it
         parts = (trip.subset(tr), trip.subset(va), trip.subset(te))
         tasks += [(*parts, what, n_motors, seed_r, max_iter, r, int(runs))
                   for what in [*entries, 'references']]
+        tasks.append((body.subset(tr), body.subset(va), body.subset(te), 'selected', n_motors,
+                      seed_r, max_iter, r, int(runs), tuple(entries), body_motion))
     note = notes[-1] if notes else ''
+    selected = {'rmse_runs': [], 'chosen_runs': [], 'val_rmse_runs': []}
     for task, fit in zip(tasks, runner.map(_drone_fit, tasks, say=progress)):
         what, r = task[3], task[7]
         if what == 'references':
             for name, value in fit.items():
                 refs[name].append(value)
+            continue
+        if what == 'selected':
+            selected['rmse_runs'].append(fit['rmse'])
+            selected['chosen_runs'].append(fit['chosen'])
+            selected['val_rmse_runs'].append(fit['val_rmse'])
             continue
         entry = entries[what]
         for key in ('rmse', 'pp', 'n_used', 'n_iter', 'fit_s'):
@@ -164,11 +226,13 @@ def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_it
     for name, vals in refs.items():
         mean, sd = mean_sd(vals)
         references[name] = {'rmse_mean': mean, 'rmse_std': sd, 'rmse_runs': vals}
+    selected['rmse_mean'], selected['rmse_std'] = mean_sd(selected['rmse_runs'])
     settings = {'recording': str(path), 'recording_name': path.name, 'runs': int(runs),
                 'seed': int(seed), 'seeds': [int(seed) + r for r in range(int(runs))],
                 'sizes': [int(v) for v in sizes], 'n_motors': int(n_motors), 'dt_s': dt_s,
                 'n_triplets': len(trip), 'n_actions': int(trip.n_actions),
+                'n_actions_body': int(body.n_actions),
                 'retina_shape': list(shape), 'split': note, 'snet_max_iter': int(max_iter),
                 'version': package_version(), **info}
     return {'experiment': 'drone', 'settings': settings, 'sizes': out, 'references': references,
-            'summary': {'wall_s': time.perf_counter() - t_start}}
+            'selected': selected, 'summary': {'wall_s': time.perf_counter() - t_start}}

@@ -223,6 +223,20 @@ def drone_tables(result):
         rows.append([f"SNet {entry['n_sensors']} RFs",
                      fmt_pm(entry['rmse_mean'], entry['rmse_std']),
                      f"{entry['n_used_mean']:.1f}", f"{entry['n_iter_mean']:.0f}"])
+    sel = result.get('selected')
+    chosen = ''
+    if sel:
+        rows.append(['chosen by validation, body-frame moves (replay, learner)',
+                     fmt_pm(sel['rmse_mean'], sel['rmse_std']), '', ''])
+        counts = {}
+        for name in sel['chosen_runs']:
+            counts[name] = counts.get(name, 0) + 1
+        chosen = (" Chosen by validation: what replay and the learner keep, the lowest "
+                  "validation RMSE among the paper's SNet, the residual SNet and the local "
+                  'residual model, on the same frame pairs and blocks with the moves in the '
+                  f"body frame ({result['settings'].get('n_actions_body')} action ids); per "
+                  'run: '
+                  + ', '.join(f'{k} {v}x' for k, v in sorted(counts.items())) + '.')
     for name, ref in result['references'].items():
         rows.append([name, fmt_pm(ref['rmse_mean'], ref['rmse_std']), '', ''])
     s = result['settings']
@@ -230,7 +244,7 @@ def drone_tables(result):
         key='drone-table', title=f"Real recording: {s['recording_name']}",
         columns=['model', 'test RMSE', 'used RFs', 'iterations'], rows=rows,
         note=(f"{s['n_triplets']} triplets, {s['n_actions']} action ids (4 bins per degree of "
-              f"freedom), dt = {s['dt_s']} s; split {s['split']}."))]
+              f"freedom), dt = {s['dt_s']} s; split {s['split']}.{chosen}"))]
 
 
 def tables_for(result):
