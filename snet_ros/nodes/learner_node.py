@@ -170,10 +170,13 @@ class LearnerNode(Node):
         self.latency_s = deque(maxlen=2000)
         self._worker_dead = False
 
-        self.pred_pub = self.create_publisher(Image, 'snet/prediction', QoSProfile(depth=10))
-        self.res_pub = self.create_publisher(Image, 'snet/residual', QoSProfile(depth=10))
-        self.exa_pub = self.create_publisher(PointStamped, 'snet/exafference',
-                                             QoSProfile(depth=50))
+        # One message per triplet, kept as deep as the collector's snet/triplets publisher: a
+        # subscriber that lags a burst of triplets (a bag played fast, a slow link to a ground
+        # station) still gets every prediction instead of the last few.
+        per_triplet = QoSProfile(depth=100)
+        self.pred_pub = self.create_publisher(Image, 'snet/prediction', per_triplet)
+        self.res_pub = self.create_publisher(Image, 'snet/residual', per_triplet)
+        self.exa_pub = self.create_publisher(PointStamped, 'snet/exafference', per_triplet)
         self.debug_pub = self.create_publisher(Image, 'snet/debug_image', QoSProfile(depth=2))
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.rf_pub = self.create_publisher(Image, 'snet/rf_map', latched)

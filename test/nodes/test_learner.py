@@ -227,8 +227,11 @@ def test_online_mode_learns_from_each_triplet_checkpoints_and_resumes(
     _publish(listener, pub, _online_msgs(I0, I1, actions, 0, 9), pause=0.01)
     listener.wait_for(lambda: json_status(listener.got('snet/status')).get('n_updated') == n,
                       60, f'{n} triplets learnt', node_procs)
-    listener.wait_for(lambda: len(listener.got('snet/prediction')) == n, 10, 'predictions')
+    # every triplet gets a prediction, and the publisher keeps a burst's worth of them
+    listener.wait_for(lambda: len(listener.got('snet/prediction')) == n, 10,
+                      f'{n} predictions', node_procs)
     status = json_status(listener.got('snet/status'))
+    assert status['n_predicted'] == n
     assert status['mode'] == 'online' and status['online']['ready']
     # Frames are scored once the first online model is ready: after the 30-triplet warm-up plus
     # the worker's first fit, which on a loaded 2-core machine lets ~100 of 360 triplets pass.
