@@ -34,6 +34,8 @@ def _run(script, *args):
     ('bench_stopping.py', ['--quick'], ['patience (old)', 'default (new)', 'new / old: time']),
     ('bench_jobs.py', ['--quick'], ['speed-up --jobs 2 / --jobs 1',
                                     'largest relative difference of the results: 0']),
+    ('expsize_empty.py', ['--quick'], ['Algorithm 1 blocks', "paper's image size",
+                                       'gravel photograph', 'paper (Fig. 11)']),
 ])
 def test_quick_benchmark_runs_and_prints_its_table(script, args, expected):
     out = _run(script, *args)
