@@ -270,8 +270,12 @@ class CollectorNode(Node):
         for rec in records:
             header = Header(frame_id=self._frame_id)
             header.stamp.sec, header.stamp.nanosec = divmod(int(rec.t1_ns), 1_000_000_000)
+            # The pair's own interval, not the nominal dt_s: after a dropped frame the pairer
+            # keeps the next one, up to max_gap_factor * dt_s later (its move spans that long).
+            dt_s = (self.params['dt_s'] if rec.t0_ns is None
+                    else (int(rec.t1_ns) - int(rec.t0_ns)) / 1e9)
             self.triplet_pub.publish(encode(header, rec.i0, rec.i1, rec.action, rec.motion,
-                                            self.retina_shape, n_actions, self.params['dt_s']))
+                                            self.retina_shape, n_actions, dt_s))
         self._save_quantiser()
 
     def _save_quantiser(self):

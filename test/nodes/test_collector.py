@@ -315,3 +315,43 @@ def test_collector_reloads_its_quantiser_after_a_restart(node_procs, listener, j
         assert again[t].action == first[t].action
         assert again[t].n_actions == n_actions
         np.testing.assert_array_equal(again[t].i1, first[t].i1)
+
+
+def test_a_pair_across_a_dropped_frame_carries_its_own_interval(node_procs, listener,
+                                                                json_status):
+    # The pairer keeps the next frame after a drop (up to max_gap_factor * dt_s later); the
+    # triplet must say how long its move took, not the nominal dt_s.
+    node_procs.start('collector', 'collector_node', {
+        'retina_height': 6, 'retina_width': 6, 'warmup': 2, 'status_period_s': 0.3})
+    listener.record(Image, 'snet/triplets')
+    listener.record(String, 'snet/collector_status')
+    image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=200))
+    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=200))
+    _wait_matched(listener, image_pub, 1, node_procs)
+    _wait_matched(listener, odom_pub, 1, node_procs)
+    flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=2)
+    # Matched on our side is not yet on the collector's: prime with a frame 60 s earlier (a
+    # gap, so it pairs with nothing) until the collector has counted one.
+    img, st = flight.frame(0.0)
+    for _ in range(100):
+        odom_pub.publish(_odom_msg(st.enu, T0_NS - 60_000_000_000))
+        image_pub.publish(_image_msg(img, T0_NS - 60_000_000_000))
+        if json_status(listener.got('snet/collector_status')).get('n_images', 0) >= 1:
+            break
+        time.sleep(0.2)
+    # frames every 0.5 s of stamps, the one at 1.5 s dropped: the pair (1.0, 2.0) spans 1.0 s
+    seconds = [0.0, 0.5, 1.0, 2.0, 2.5, 3.0]
+    for t_s in seconds:
+        img, st = flight.frame(t_s)
+        t = T0_NS + int(round(t_s * 1e9))
+        odom_pub.publish(_odom_msg(st.enu, t))
+        image_pub.publish(_image_msg(img, t))
+        time.sleep(0.05)
+    img, st = flight.frame(3.5)   # poses must cover the last frame's stamp
+    odom_pub.publish(_odom_msg(st.enu, T0_NS + 3_500_000_000))
+    listener.wait_for(lambda: len(listener.got('snet/triplets')) >= 5, 30,
+                      '5 triplets', node_procs)
+    got = {decode(m).stamp_ns: decode(m).dt_s for m in listener.got('snet/triplets')}
+    expected = {T0_NS + int(t * 1e9): dt for t, dt in
+                ((0.5, 0.5), (1.0, 0.5), (2.0, 1.0), (2.5, 0.5), (3.0, 0.5))}
+    assert got == expected
