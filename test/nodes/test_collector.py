@@ -130,15 +130,21 @@ def test_mavlink_stream_gives_the_same_triplets_as_odometry(node_procs, listener
     assert node_procs.alive('odom') and node_procs.alive('mav')
 
 
-def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json_status):
+def _start_fed_collector(node_procs, listener, warmup):
+    """Start a 6x6 collector, record its outputs; return the image and odom publishers."""
     node_procs.start('collector', 'collector_node', {
-        'retina_height': 6, 'retina_width': 6, 'warmup': 5, 'status_period_s': 0.3})
+        'retina_height': 6, 'retina_width': 6, 'warmup': warmup, 'status_period_s': 0.3})
     listener.record(Image, 'snet/triplets')
     listener.record(String, 'snet/collector_status')
     image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=200))
     odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=200))
     _wait_matched(listener, image_pub, 1, node_procs)
     _wait_matched(listener, odom_pub, 1, node_procs)
+    return image_pub, odom_pub
+
+
+def test_collector_counts_bad_input_and_keeps_running(node_procs, listener, json_status):
+    image_pub, odom_pub = _start_fed_collector(node_procs, listener, warmup=5)
     flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=1)
     encodings = ['mono8', 'rgb8', 'bgr8', 'mono16', '32FC1']
     sent = {}   # stamp -> the good image message sent with it
@@ -321,14 +327,7 @@ def test_a_pair_across_a_dropped_frame_carries_its_own_interval(node_procs, list
                                                                 json_status):
     # The pairer keeps the next frame after a drop (up to max_gap_factor * dt_s later); the
     # triplet must say how long its move took, not the nominal dt_s.
-    node_procs.start('collector', 'collector_node', {
-        'retina_height': 6, 'retina_width': 6, 'warmup': 2, 'status_period_s': 0.3})
-    listener.record(Image, 'snet/triplets')
-    listener.record(String, 'snet/collector_status')
-    image_pub = listener.node.create_publisher(Image, 'camera/image_raw', QoSProfile(depth=200))
-    odom_pub = listener.node.create_publisher(Odometry, 'odom', QoSProfile(depth=200))
-    _wait_matched(listener, image_pub, 1, node_procs)
-    _wait_matched(listener, odom_pub, 1, node_procs)
+    image_pub, odom_pub = _start_fed_collector(node_procs, listener, warmup=2)
     flight = CameraFlight(flight='xy', env_size=64, camera_shape=(12, 12), random_state=2)
     # Matched on our side is not yet on the collector's: prime with a frame 60 s earlier (a
     # gap, so it pairs with nothing) until the collector has counted one.
