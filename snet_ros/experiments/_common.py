@@ -14,7 +14,8 @@ from snet_ros.core.errors import ConvergenceWarning
 from snet_ros.core.model import SNet
 from snet_ros.sim import ENVIRONMENT_NAMES, get_environment
 
-__all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'trivial_rmse', 'to_list',
+__all__ = ['QUICK', 'FULL', 'Progress', 'fit_snet', 'fit_timed', 'trivial_rmse', 'rmse_summary',
+           'to_list',
            'mean_sd', 'package_version', 'environment_label', 'load_environment',
            'task_environment']
 
@@ -106,6 +107,15 @@ def trivial_rmse(train, test):
                       ('patch mean', PatchMeanPredictor(n_actions=n_actions))):
         est.fit(train.I0, train.I1, train.actions)
         out[name] = float(est.rmse(test.I0, test.I1, test.actions))
+    return out
+
+
+def rmse_summary(runs_by_name):
+    """``{name: {'rmse_runs', 'rmse_mean', 'rmse_std'}}`` from ``{name: list of RMSEs}``."""
+    out = {}
+    for name, runs in runs_by_name.items():
+        mean, sd = mean_sd(runs)
+        out[name] = {'rmse_runs': list(runs), 'rmse_mean': mean, 'rmse_std': sd}
     return out
 
 

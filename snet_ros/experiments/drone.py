@@ -25,7 +25,15 @@ from snet_ros.core.parallel import TaskRunner
 from snet_ros.core.residual import action_motion_from
 from snet_ros.core.splits import split_blocks
 
-from ._common import Progress, fit_snet, fit_timed, mean_sd, package_version, to_list
+from ._common import (
+    Progress,
+    fit_snet,
+    fit_timed,
+    mean_sd,
+    package_version,
+    rmse_summary,
+    to_list,
+)
 
 __all__ = ['default_recording', 'load_triplets', 'run_drone']
 
@@ -222,10 +230,7 @@ def run_drone(recording=None, sizes=(9, 16), runs=10, seed=0, n_motors=9, max_it
                       'n_used_mean': float(np.mean(entry['n_used_runs'])),
                       'n_iter_mean': float(np.mean(entry['n_iter_runs']))})
         out.append(entry)
-    references = {}
-    for name, vals in refs.items():
-        mean, sd = mean_sd(vals)
-        references[name] = {'rmse_mean': mean, 'rmse_std': sd, 'rmse_runs': vals}
+    references = rmse_summary(refs)
     selected['rmse_mean'], selected['rmse_std'] = mean_sd(selected['rmse_runs'])
     settings = {'recording': str(path), 'recording_name': path.name, 'runs': int(runs),
                 'seed': int(seed), 'seeds': [int(seed) + r for r in range(int(runs))],

@@ -25,6 +25,7 @@ from ._common import (
     load_environment,
     mean_sd,
     package_version,
+    rmse_summary,
     task_environment,
     trivial_rmse,
 )
@@ -128,15 +129,7 @@ def run_size(protocol='xy', sizes=(9, 16, 25), runs=FULL['runs'], seed=0,
                 'snet_max_iter': int(max_iter), 'empty_definition': EMPTY_DEFINITION,
                 'version': package_version()}
     return {'experiment': 'size', 'settings': settings, 'sizes': out,
-            'references': _references([ref_runs[r] for r in sorted(ref_runs)]),
+            'references': rmse_summary({name: [ref_runs[r][name] for r in sorted(ref_runs)]
+                                        for name in ('identity', 'patch mean')}),
             'summary': {'wall_s': time.perf_counter() - t_start}}
 
-
-def _references(per_run):
-    """``{name: {'rmse_runs', 'rmse_mean', 'rmse_std'}}`` from one references dict per run."""
-    out = {}
-    for name in ('identity', 'patch mean'):
-        runs = [ref[name] for ref in per_run]
-        mean, sd = mean_sd(runs)
-        out[name] = {'rmse_runs': runs, 'rmse_mean': mean, 'rmse_std': sd}
-    return out

@@ -113,7 +113,7 @@ def test_a_wrong_type_or_size_is_one_line_and_exit_2(ros_domain_id, tmp_path, mo
     assert proc.stderr.strip().splitlines() == [line], proc.stderr[-2000:]
 
 
-def test_a_wide_retina_that_replay_accepts_is_accepted(rclpy_context):
+def test_a_wide_retina_that_replay_accepts_is_accepted():
     from snet_ros.nodes.collector_node import PARAMS
     (height,) = [p for p in PARAMS if p.name == 'retina_height']
     (width,) = [p for p in PARAMS if p.name == 'retina_width']
